@@ -1,0 +1,24 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace dcslam {
+
+bool ExistsFile(const std::string& path);
+bool ExistsDir(const std::string& path);
+// Creates the directory and its parents; throws dcslam::Error on failure.
+void CreateDirs(const std::string& path);
+std::string JoinPaths(const std::string& a, const std::string& b);
+std::string JoinPaths(const std::string& a, const std::string& b,
+                      const std::string& c);
+// Reads a whole file; throws dcslam::Error naming the file on failure.
+std::string ReadTextFile(const std::string& path);
+// Writes via a temporary file and rename, so readers never see a partial
+// file and a killed run leaves the previous version intact.
+void WriteFileAtomic(const std::string& path, const std::string& contents);
+// Sorted list of regular files directly inside a directory.
+std::vector<std::string> ListFiles(const std::string& dir);
+std::vector<std::string> ListDirs(const std::string& dir);
+
+}  // namespace dcslam

@@ -1,0 +1,19 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace dcslam {
+
+std::string Trim(const std::string& s);
+std::vector<std::string> Split(const std::string& s, char delimiter);
+bool StartsWith(const std::string& s, const std::string& prefix);
+bool EndsWith(const std::string& s, const std::string& suffix);
+
+// Strict numeric parsing: the whole string must be a number. Return false
+// on failure instead of throwing, so callers can name the file and line.
+bool ParseDouble(const std::string& s, double* value);
+bool ParseInt64(const std::string& s, int64_t* value);
+
+}  // namespace dcslam
