@@ -1,0 +1,2 @@
+include(database.cmake OPTIONAL)
+include(reconstruction.cmake OPTIONAL)

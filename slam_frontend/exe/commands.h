@@ -1,0 +1,13 @@
+// Thin CLI commands: each parses options, calls library functions, writes
+// its report. The command table lives in dcslam.cc.
+#pragma once
+
+namespace dcslam {
+
+int RunDatabaseCreator(int argc, char** argv);
+int RunDatasetValidator(int argc, char** argv);
+int RunModelAnalyzer(int argc, char** argv);
+int RunModelConverter(int argc, char** argv);
+int RunSyntheticDatabase(int argc, char** argv);
+
+}  // namespace dcslam

@@ -1,0 +1,70 @@
+// dcslam <command> [--Section.option value]...: COLMAP-style entry point.
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "colmap_ext/util/check.h"
+#include "slam_frontend/exe/commands.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(int, char**);
+  const char* description;
+};
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> commands = {
+      {"database_creator", dcslam::RunDatabaseCreator,
+       "create an empty COLMAP 3.8 database with DC-SLAM's tables"},
+      {"dataset_validator", dcslam::RunDatasetValidator,
+       "check a dataset folder and summarize its cameras"},
+      {"model_analyzer", dcslam::RunModelAnalyzer,
+       "print statistics of a COLMAP sparse model"},
+      {"model_converter", dcslam::RunModelConverter,
+       "convert a COLMAP sparse model between BIN and TXT"},
+      {"synthetic_database", dcslam::RunSyntheticDatabase,
+       "write a synthetic scene as a COLMAP database plus its true model"},
+  };
+  return commands;
+}
+
+void PrintHelp() {
+  std::cout << "DC-SLAM: dual-camera SLAM mapping into COLMAP.\n\n"
+               "Usage:\n  dcslam <command> [--Section.option value]...\n"
+               "  dcslam <command> -h    lists the command's options\n\n"
+               "Commands:\n";
+  for (const Command& c : Commands()) {
+    std::printf("  %-22s %s\n", c.name, c.description);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "help") == 0 ||
+      std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0) {
+    PrintHelp();
+    return argc < 2 ? EXIT_FAILURE : EXIT_SUCCESS;
+  }
+  const std::string name = argv[1];
+  for (const Command& c : Commands()) {
+    if (name != c.name) continue;
+    try {
+      // Shift so the command sees its own name as argv[0].
+      return c.run(argc - 1, argv + 1);
+    } catch (const dcslam::Error& e) {
+      std::cerr << "ERROR: " << e.what() << std::endl;
+      return EXIT_FAILURE;
+    } catch (const std::exception& e) {
+      std::cerr << "ERROR: " << name << ": " << e.what() << std::endl;
+      return EXIT_FAILURE;
+    }
+  }
+  std::cerr << "ERROR: unknown command '" << name
+            << "' (dcslam help lists the commands)" << std::endl;
+  return EXIT_FAILURE;
+}
