@@ -67,9 +67,10 @@ bool EstimateAlignment(AlignmentModel model,
   }
   dst_from_src->scale = scale;
   dst_from_src->rotation = Eigen::Quaterniond(r).normalized();
-  dst_from_src->translation = model == AlignmentModel::kRotation
-                                  ? Eigen::Vector3d::Zero()
-                                  : Eigen::Vector3d(mean_dst - scale * r * mean_src);
+  dst_from_src->translation =
+      model == AlignmentModel::kRotation
+          ? Eigen::Vector3d::Zero()
+          : Eigen::Vector3d(mean_dst - scale * r * mean_src);
   return true;
 }
 

@@ -56,7 +56,8 @@ TEST(Alignment, WeightsSelectPoints) {
 }
 
 TEST(Alignment, DegenerateInputFails) {
-  std::vector<Eigen::Vector3d> line = {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}};
+  std::vector<Eigen::Vector3d> line = {
+      {0, 0, 0}, {1, 1, 1}, {2, 2, 2}, {3, 3, 3}};
   Sim3d est;
   EXPECT_FALSE(EstimateAlignment(AlignmentModel::kSim3, line, line, {}, &est));
   std::vector<Eigen::Vector3d> two = {{0, 0, 0}, {1, 0, 0}};
@@ -71,7 +72,8 @@ TEST(Alignment, NoisyFitIsUnbiased) {
   const auto src = RandomPoints(500, &rng);
   std::vector<Eigen::Vector3d> dst;
   for (const auto& p : src) {
-    dst.push_back(kTruth * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    dst.push_back(kTruth * p +
+                  Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
   }
   Sim3d est;
   ASSERT_TRUE(EstimateAlignment(AlignmentModel::kSim3, src, dst, {}, &est));
@@ -112,8 +114,8 @@ TEST(Alignment, RansacFailsOnPureNoise) {
   RansacAlignmentOptions options;
   options.max_error = 1e-3;
   options.min_inlier_ratio = 0.5;
-  EXPECT_FALSE(
-      EstimateAlignmentRansac(AlignmentModel::kSim3, src, dst, options).success);
+  EXPECT_FALSE(EstimateAlignmentRansac(AlignmentModel::kSim3, src, dst, options)
+                   .success);
 }
 
 }  // namespace

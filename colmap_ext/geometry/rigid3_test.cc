@@ -26,10 +26,10 @@ TEST(Rigid3, InverseAndComposition) {
               1e-12);
     EXPECT_LT((a_from_b.Inverse() * (a_from_b * x) - x).norm(), 1e-12);
     const Eigen::Matrix4d m = a_from_b.ToMatrix4();
-    EXPECT_LT((m.topLeftCorner<3, 3>() * x + m.topRightCorner<3, 1>() -
-               a_from_b * x)
-                  .norm(),
-              1e-12);
+    EXPECT_LT(
+        (m.topLeftCorner<3, 3>() * x + m.topRightCorner<3, 1>() - a_from_b * x)
+            .norm(),
+        1e-12);
     const Rigid3d back = Rigid3dFromMatrix(m);
     EXPECT_LT((back * x - a_from_b * x).norm(), 1e-12);
   }
@@ -79,7 +79,8 @@ TEST(Sim3, InverseAndTransformPose) {
   // world changes.
   const Rigid3d cam_from_old(ExpSO3<double>(Eigen::Vector3d(-0.3, 0.1, 0.7)),
                              Eigen::Vector3d(0.2, 0.1, 3.0));
-  const Rigid3d cam_from_new = TransformCamFromWorld(new_from_old, cam_from_old);
+  const Rigid3d cam_from_new =
+      TransformCamFromWorld(new_from_old, cam_from_old);
   const Eigen::Vector3d in_cam_old = cam_from_old * x;
   const Eigen::Vector3d in_cam_new = cam_from_new * (new_from_old * x);
   EXPECT_LT((in_cam_new - 2.5 * in_cam_old).norm(), 1e-12);

@@ -10,8 +10,8 @@ void Trajectory::Add(int64_t timestamp_ns, const Rigid3d& world_from_cam,
                      bool break_before) {
   DCSLAM_CHECK(knots_.empty() || timestamp_ns > knots_.back().timestamp_ns,
                "trajectory timestamps must strictly increase ("
-                   << timestamp_ns << " ns after "
-                   << knots_.back().timestamp_ns << " ns)");
+                   << timestamp_ns << " ns after " << knots_.back().timestamp_ns
+                   << " ns)");
   TimedPose knot{timestamp_ns, world_from_cam};
   knot.world_from_cam.rotation.normalize();
   knots_.push_back(knot);
@@ -37,7 +37,8 @@ void Trajectory::ComputeSegment(size_t k) {
   const TimedPose& b = knots_[k + 1];
   Segment& seg = segments_[k];
   const int64_t dt_ns = b.timestamp_ns - a.timestamp_ns;
-  seg.valid = !break_before_[k + 1] && (max_gap_ns_ <= 0 || dt_ns <= max_gap_ns_);
+  seg.valid =
+      !break_before_[k + 1] && (max_gap_ns_ <= 0 || dt_ns <= max_gap_ns_);
   seg.t0_s = knot_s_[k];
   seg.dt_s = knot_s_[k + 1] - knot_s_[k];
   seg.q0 = a.world_from_cam.rotation;
@@ -111,9 +112,9 @@ bool Trajectory::Interpolate(int64_t t_ns, Rigid3d* world_from_cam) const {
     return true;
   }
   const Segment& seg = segments_[k];
-  const double alpha = static_cast<double>(t_ns - knots_[k].timestamp_ns) /
-                       static_cast<double>(knots_[k + 1].timestamp_ns -
-                                           knots_[k].timestamp_ns);
+  const double alpha =
+      static_cast<double>(t_ns - knots_[k].timestamp_ns) /
+      static_cast<double>(knots_[k + 1].timestamp_ns - knots_[k].timestamp_ns);
   world_from_cam->rotation = seg.q0 * ExpSO3<double>(seg.omega * alpha);
   world_from_cam->translation = seg.p0 + seg.dp * alpha;
   return true;

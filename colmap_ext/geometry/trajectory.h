@@ -61,8 +61,7 @@ class Trajectory {
     const Segment& seg = segments_[k];
     const T alpha = (t_rel_s - T(seg.t0_s)) / T(seg.dt_s);
     const Vector3<T> omega = seg.omega.template cast<T>() * alpha;
-    world_from_cam->rotation =
-        seg.q0.template cast<T>() * ExpSO3<T>(omega);
+    world_from_cam->rotation = seg.q0.template cast<T>() * ExpSO3<T>(omega);
     world_from_cam->translation =
         seg.p0.template cast<T>() + seg.dp.template cast<T>() * alpha;
     return true;
@@ -88,9 +87,9 @@ class Trajectory {
 
   int64_t max_gap_ns_;
   std::vector<TimedPose> knots_;
-  std::vector<double> knot_s_;        // Relative seconds per knot.
-  std::vector<char> break_before_;    // Per knot.
-  std::vector<Segment> segments_;     // segments_[k] spans knots k..k+1.
+  std::vector<double> knot_s_;      // Relative seconds per knot.
+  std::vector<char> break_before_;  // Per knot.
+  std::vector<Segment> segments_;   // segments_[k] spans knots k..k+1.
 };
 
 }  // namespace dcslam

@@ -33,10 +33,10 @@ TEST(Trajectory, KnotsAreExact) {
 
 TEST(Trajectory, MidpointInterpolation) {
   Trajectory traj;
-  traj.Add(0, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0)));
-  traj.Add(2000000000,
-           Rigid3d(ExpSO3<double>(Eigen::Vector3d(0, 0, M_PI / 2)),
-                   Eigen::Vector3d(2, 4, 0)));
+  traj.Add(0,
+           Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0)));
+  traj.Add(2000000000, Rigid3d(ExpSO3<double>(Eigen::Vector3d(0, 0, M_PI / 2)),
+                               Eigen::Vector3d(2, 4, 0)));
   Rigid3d mid;
   ASSERT_TRUE(traj.Interpolate(1000000000, &mid));
   EXPECT_LT((mid.translation - Eigen::Vector3d(1, 2, 0)).norm(), 1e-12);
@@ -97,8 +97,8 @@ TEST(Trajectory, UpdatePoseChangesNeighbouringSegments) {
   Trajectory traj;
   traj.Add(0, Rigid3d());
   traj.Add(1000000000, Rigid3d());
-  traj.UpdatePose(1, Rigid3d(Eigen::Quaterniond::Identity(),
-                             Eigen::Vector3d(1, 0, 0)));
+  traj.UpdatePose(
+      1, Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0)));
   Rigid3d mid;
   ASSERT_TRUE(traj.Interpolate(500000000, &mid));
   EXPECT_NEAR(mid.translation.x(), 0.5, 1e-12);

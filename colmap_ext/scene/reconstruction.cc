@@ -111,9 +111,9 @@ void Reconstruction::Transform(const Sim3d& new_from_old) {
 void Reconstruction::Validate() const {
   for (const auto& kv : images) {
     const Image& image = kv.second;
-    DCSLAM_CHECK(kv.first == image.image_id,
-                 "image map key " << kv.first << " != image id "
-                                  << image.image_id);
+    DCSLAM_CHECK(kv.first == image.image_id, "image map key "
+                                                 << kv.first << " != image id "
+                                                 << image.image_id);
     DCSLAM_CHECK(cameras.count(image.camera_id),
                  "image " << image.image_id << " (" << image.name
                           << ") uses unknown camera " << image.camera_id);
@@ -135,15 +135,15 @@ void Reconstruction::Validate() const {
   for (const auto& kv : points3D) {
     for (const TrackElement& el : kv.second.track) {
       const auto it = images.find(el.image_id);
-      DCSLAM_CHECK(it != images.end(), "3D point " << kv.first
-                                                   << " observed by missing image "
-                                                   << el.image_id);
-      DCSLAM_CHECK(el.point2D_idx < it->second.points2D.size() &&
-                       it->second.points2D[el.point2D_idx].point3D_id ==
-                           kv.first,
-                   "3D point " << kv.first << " track element (image "
-                               << el.image_id << ", point2D " << el.point2D_idx
-                               << ") does not point back to it");
+      DCSLAM_CHECK(it != images.end(),
+                   "3D point " << kv.first << " observed by missing image "
+                               << el.image_id);
+      DCSLAM_CHECK(
+          el.point2D_idx < it->second.points2D.size() &&
+              it->second.points2D[el.point2D_idx].point3D_id == kv.first,
+          "3D point " << kv.first << " track element (image " << el.image_id
+                      << ", point2D " << el.point2D_idx
+                      << ") does not point back to it");
     }
   }
 }

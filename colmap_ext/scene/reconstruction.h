@@ -57,8 +57,8 @@ struct RigSensor {
 
 struct Rig {
   uint32_t rig_id = 0;
-  RigSensor ref_sensor;              // Its sensor_from_rig is the identity.
-  std::vector<RigSensor> sensors;    // Non-reference sensors.
+  RigSensor ref_sensor;            // Its sensor_from_rig is the identity.
+  std::vector<RigSensor> sensors;  // Non-reference sensors.
 };
 
 struct FrameData {

@@ -1,12 +1,11 @@
 #include "colmap_ext/scene/reconstruction_io.h"
 
-#include "colmap_ext/scene/reconstruction_io_text.h"
-
 #include <fstream>
 #include <functional>
 #include <locale>
 #include <sstream>
 
+#include "colmap_ext/scene/reconstruction_io_text.h"
 #include "colmap_ext/util/binary_io.h"
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/file.h"

@@ -20,9 +20,8 @@ Reconstruction RichScene() {
   Reconstruction rec = SynthesizeScene(options);
   rec.cameras.clear();
   for (int model = 0; model <= 10; ++model) {
-    Camera cam = Camera::CreateFromModelId(model + 1,
-                                           static_cast<CameraModelId>(model),
-                                           500.0 + model, 640, 480);
+    Camera cam = Camera::CreateFromModelId(
+        model + 1, static_cast<CameraModelId>(model), 500.0 + model, 640, 480);
     for (size_t idx : CameraModelExtraParamsIdxs(cam.model_id)) {
       cam.params[idx] = 0.001 * (idx + 1);
     }
@@ -56,9 +55,10 @@ void ExpectEqualModels(const Reconstruction& a, const Reconstruction& b) {
   for (const auto& [id, image] : a.images) {
     const Image& other = b.images.at(id);
     EXPECT_EQ(image.name, other.name);
-    EXPECT_LT((image.cam_from_world.ToMatrix() - other.cam_from_world.ToMatrix())
-                  .norm(),
-              1e-15);
+    EXPECT_LT(
+        (image.cam_from_world.ToMatrix() - other.cam_from_world.ToMatrix())
+            .norm(),
+        1e-15);
     ASSERT_EQ(image.points2D.size(), other.points2D.size());
     for (size_t k = 0; k < image.points2D.size(); ++k) {
       EXPECT_EQ(image.points2D[k].xy, other.points2D[k].xy);

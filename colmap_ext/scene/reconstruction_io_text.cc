@@ -42,9 +42,8 @@ void StripTrailingSpace(std::string* line) {
 }
 
 // Calls fn(line_stream, line_number) for each non-comment line.
-void ForEachDataLine(
-    const std::string& path,
-    const std::function<void(std::istringstream*, int)>& fn) {
+void ForEachDataLine(const std::string& path,
+                     const std::function<void(std::istringstream*, int)>& fn) {
   const std::string text = ReadTextFile(path);
   std::istringstream lines(text);
   std::string line;
@@ -80,8 +79,9 @@ void ReadCameras(const std::string& path, Reconstruction* rec) {
     *ls >> camera.camera_id >> model >> camera.width >> camera.height;
     DCSLAM_CHECK(!ls->fail(), path << ":" << n << ": malformed camera line");
     camera.model_id = CameraModelNameToId(model);
-    DCSLAM_CHECK(camera.model_id != CameraModelId::kInvalid,
-                 path << ":" << n << ": unknown camera model '" << model << "'");
+    DCSLAM_CHECK(
+        camera.model_id != CameraModelId::kInvalid,
+        path << ":" << n << ": unknown camera model '" << model << "'");
     double p;
     while (*ls >> p) camera.params.push_back(p);
     DCSLAM_CHECK(ls->eof(), path << ":" << n << ": malformed camera parameter");
@@ -90,8 +90,9 @@ void ReadCameras(const std::string& path, Reconstruction* rec) {
                  path << ":" << n << ": " << model << " needs "
                       << CameraModelNumParams(camera.model_id)
                       << " parameters, got " << camera.params.size());
-    DCSLAM_CHECK(rec->cameras.emplace(camera.camera_id, camera).second,
-                 path << ":" << n << ": duplicate camera id " << camera.camera_id);
+    DCSLAM_CHECK(
+        rec->cameras.emplace(camera.camera_id, camera).second,
+        path << ":" << n << ": duplicate camera id " << camera.camera_id);
   });
 }
 

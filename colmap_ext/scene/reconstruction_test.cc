@@ -9,8 +9,8 @@ namespace {
 
 Reconstruction TwoViewScene() {
   Reconstruction rec;
-  Camera cam = Camera::CreateFromModelId(1, CameraModelId::kPinhole, 500, 640,
-                                         480);
+  Camera cam =
+      Camera::CreateFromModelId(1, CameraModelId::kPinhole, 500, 640, 480);
   rec.cameras[1] = cam;
   for (image_t id : {1u, 2u}) {
     Image image;
@@ -62,9 +62,9 @@ TEST(Reconstruction, TransformKeepsProjections) {
                 Eigen::Vector3d(5, -2, 1));
   rec.Transform(t);
   EXPECT_NEAR(rec.UpdateReprojectionErrors(), 0.0, 1e-9);
-  EXPECT_LT((rec.images[2].ProjectionCenter() - t * Eigen::Vector3d(1, 0, 0))
-                .norm(),
-            1e-12);
+  EXPECT_LT(
+      (rec.images[2].ProjectionCenter() - t * Eigen::Vector3d(1, 0, 0)).norm(),
+      1e-12);
 }
 
 }  // namespace

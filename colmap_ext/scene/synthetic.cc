@@ -38,8 +38,8 @@ Rigid3d DownwardCamFromWorld(const Eigen::Vector3d& center, double yaw) {
 }
 
 Camera MakeCamera(const SyntheticSceneOptions& o) {
-  Camera camera = Camera::CreateFromModelId(1, o.camera_model,
-                                            o.focal_length_px, o.width, o.height);
+  Camera camera = Camera::CreateFromModelId(
+      1, o.camera_model, o.focal_length_px, o.width, o.height);
   // Mild distortion so undistortion paths are exercised.
   const std::vector<size_t> extra = CameraModelExtraParamsIdxs(o.camera_model);
   if (!extra.empty()) camera.params[extra[0]] = 0.01;
@@ -60,11 +60,13 @@ Reconstruction SynthesizeScene(const SyntheticSceneOptions& o) {
 
   // Lawn-mower passes: images split evenly, alternate direction.
   const int per_pass = (o.num_images + o.num_passes - 1) / o.num_passes;
-  const double spacing = o.num_passes > 1 ? o.patch_size_m / (o.num_passes - 1) : 0.0;
+  const double spacing =
+      o.num_passes > 1 ? o.patch_size_m / (o.num_passes - 1) : 0.0;
   for (int i = 0; i < o.num_images; ++i) {
     const int pass = i / per_pass;
     const int k = i % per_pass;
-    const double along = per_pass > 1 ? o.patch_size_m * k / (per_pass - 1) : 0.0;
+    const double along =
+        per_pass > 1 ? o.patch_size_m * k / (per_pass - 1) : 0.0;
     const bool forward = pass % 2 == 0;
     const double x = forward ? along : o.patch_size_m - along;
     const double y = pass * spacing;
@@ -105,14 +107,16 @@ Reconstruction SynthesizeScene(const SyntheticSceneOptions& o) {
       track.push_back({id, static_cast<point2D_t>(image.points2D.size() - 1)});
     }
     const uint8_t shade = static_cast<uint8_t>(64 + 128 * uniform(rng));
-    rec.AddPoint3D(xyz, track, Eigen::Matrix<uint8_t, 3, 1>(shade, shade, shade));
+    rec.AddPoint3D(xyz, track,
+                   Eigen::Matrix<uint8_t, 3, 1>(shade, shade, shade));
   }
 
   // Distractors, then shuffle each image's points2D and remap tracks.
   for (auto& [id, image] : rec.images) {
     for (int d = 0; d < o.num_distractor_keypoints; ++d) {
       Point2D point;
-      point.xy = Eigen::Vector2d(o.width * uniform(rng), o.height * uniform(rng));
+      point.xy =
+          Eigen::Vector2d(o.width * uniform(rng), o.height * uniform(rng));
       image.points2D.push_back(point);
     }
     std::vector<point2D_t> order(image.points2D.size());

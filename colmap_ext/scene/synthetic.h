@@ -14,10 +14,10 @@ namespace dcslam {
 struct SyntheticSceneOptions {
   int num_images = 18;
   int num_points = 3000;
-  int num_passes = 3;           // Lawn-mower passes over the patch.
-  double patch_size_m = 1.6;    // Passes overlap by ~40%.
-  double height_m = 1.0;        // Camera height above ground.
-  double relief_m = 0.15;       // Ground relief amplitude.
+  int num_passes = 3;         // Lawn-mower passes over the patch.
+  double patch_size_m = 1.6;  // Passes overlap by ~40%.
+  double height_m = 1.0;      // Camera height above ground.
+  double relief_m = 0.15;     // Ground relief amplitude.
   CameraModelId camera_model = CameraModelId::kSimpleRadial;
   int width = 640;
   int height = 480;

@@ -28,7 +28,8 @@ TEST(Synthetic, DatabaseHasMatchesAndGeometries) {
   SyntheticSceneOptions options;
   const Reconstruction scene = SynthesizeScene(options);
   Database db(JoinPaths(dir, "database.db"));
-  const SyntheticDatabaseStats stats = WriteSyntheticDatabase(scene, options, &db);
+  const SyntheticDatabaseStats stats =
+      WriteSyntheticDatabase(scene, options, &db);
   EXPECT_EQ(db.NumImages(), scene.images.size());
   EXPECT_GT(stats.num_matched_pairs, 40u);
   EXPECT_EQ(db.NumVerifiedPairs(), stats.num_matched_pairs);
@@ -45,8 +46,8 @@ TEST(Synthetic, DatabaseHasMatchesAndGeometries) {
         camera.CamFromImg(scene.images.at(id1).points2D[g.matches(m, 0)].xy);
     const Eigen::Vector2d n2 =
         camera.CamFromImg(scene.images.at(id2).points2D[g.matches(m, 1)].xy);
-    const double residual =
-        Eigen::Vector3d(n2.x(), n2.y(), 1).dot(g.E * Eigen::Vector3d(n1.x(), n1.y(), 1));
+    const double residual = Eigen::Vector3d(n2.x(), n2.y(), 1)
+                                .dot(g.E * Eigen::Vector3d(n1.x(), n1.y(), 1));
     EXPECT_NEAR(residual, 0.0, 1e-9);
   }
 }

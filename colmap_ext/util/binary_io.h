@@ -53,11 +53,10 @@ class BinaryReader {
     const std::streampos end = stream_->tellg();
     stream_->seekg(here);
     const uint64_t remaining = static_cast<uint64_t>(end - here);
-    DCSLAM_CHECK(min_bytes_per_item == 0 ||
-                     count <= remaining / min_bytes_per_item,
-                 path_ << ": corrupt " << what << " count " << count
-                       << " at byte " << offset_ << " (file has only "
-                       << remaining << " bytes left)");
+    DCSLAM_CHECK(
+        min_bytes_per_item == 0 || count <= remaining / min_bytes_per_item,
+        path_ << ": corrupt " << what << " count " << count << " at byte "
+              << offset_ << " (file has only " << remaining << " bytes left)");
   }
 
   bool AtEnd() { return stream_->peek() == std::char_traits<char>::eof(); }

@@ -20,18 +20,18 @@ class Error : public std::runtime_error {
 }  // namespace dcslam
 
 // DCSLAM_CHECK(cond, "stream" << expression): throws dcslam::Error if !cond.
-#define DCSLAM_CHECK(cond, msg)                   \
-  do {                                            \
-    if (!(cond)) {                                \
-      std::ostringstream dcslam_check_stream_;    \
-      dcslam_check_stream_ << msg;                \
+#define DCSLAM_CHECK(cond, msg)                         \
+  do {                                                  \
+    if (!(cond)) {                                      \
+      std::ostringstream dcslam_check_stream_;          \
+      dcslam_check_stream_ << msg;                      \
       ::dcslam::ThrowError(dcslam_check_stream_.str()); \
-    }                                             \
+    }                                                   \
   } while (false)
 
-#define DCSLAM_THROW(msg)                                 \
-  do {                                                    \
-    std::ostringstream dcslam_check_stream_;              \
-    dcslam_check_stream_ << msg;                          \
-    ::dcslam::ThrowError(dcslam_check_stream_.str());     \
+#define DCSLAM_THROW(msg)                             \
+  do {                                                \
+    std::ostringstream dcslam_check_stream_;          \
+    dcslam_check_stream_ << msg;                      \
+    ::dcslam::ThrowError(dcslam_check_stream_.str()); \
   } while (false)

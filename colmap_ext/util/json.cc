@@ -87,11 +87,21 @@ void EscapeString(const std::string& s, std::string* out) {
   out->push_back('"');
   for (unsigned char c : s) {
     switch (c) {
-      case '"': *out += "\\\""; break;
-      case '\\': *out += "\\\\"; break;
-      case '\n': *out += "\\n"; break;
-      case '\r': *out += "\\r"; break;
-      case '\t': *out += "\\t"; break;
+      case '"':
+        *out += "\\\"";
+        break;
+      case '\\':
+        *out += "\\\\";
+        break;
+      case '\n':
+        *out += "\\n";
+        break;
+      case '\r':
+        *out += "\\r";
+        break;
+      case '\t':
+        *out += "\\t";
+        break;
       default:
         if (c < 0x20) {
           char buf[8];
@@ -115,9 +125,15 @@ void Newline(std::string* out, int indent, int depth) {
 
 void Json::DumpTo(std::string* out, int indent, int depth) const {
   switch (type_) {
-    case Type::kNull: *out += "null"; return;
-    case Type::kBool: *out += bool_ ? "true" : "false"; return;
-    case Type::kInt: *out += std::to_string(int_); return;
+    case Type::kNull:
+      *out += "null";
+      return;
+    case Type::kBool:
+      *out += bool_ ? "true" : "false";
+      return;
+    case Type::kInt:
+      *out += std::to_string(int_);
+      return;
     case Type::kDouble: {
       if (!std::isfinite(double_)) {  // JSON has no NaN/Inf.
         *out += "null";
@@ -137,9 +153,14 @@ void Json::DumpTo(std::string* out, int indent, int depth) const {
       *out += buf;
       return;
     }
-    case Type::kString: EscapeString(string_, out); return;
+    case Type::kString:
+      EscapeString(string_, out);
+      return;
     case Type::kArray: {
-      if (array_.empty()) { *out += "[]"; return; }
+      if (array_.empty()) {
+        *out += "[]";
+        return;
+      }
       out->push_back('[');
       for (size_t i = 0; i < array_.size(); ++i) {
         if (i > 0) out->push_back(',');
@@ -151,7 +172,10 @@ void Json::DumpTo(std::string* out, int indent, int depth) const {
       return;
     }
     case Type::kObject: {
-      if (object_.empty()) { *out += "{}"; return; }
+      if (object_.empty()) {
+        *out += "{}";
+        return;
+      }
       out->push_back('{');
       for (size_t i = 0; i < object_.size(); ++i) {
         if (i > 0) out->push_back(',');
@@ -191,7 +215,12 @@ class Parser {
   [[noreturn]] void Fail(const std::string& what) const {
     int line = 1, col = 1;
     for (size_t i = 0; i < pos_ && i < text_.size(); ++i) {
-      if (text_[i] == '\n') { ++line; col = 1; } else { ++col; }
+      if (text_[i] == '\n') {
+        ++line;
+        col = 1;
+      } else {
+        ++col;
+      }
     }
     DCSLAM_THROW("JSON parse error at line " << line << ", column " << col
                                              << ": " << what);
@@ -205,7 +234,10 @@ class Parser {
 
   bool Consume(const char* literal) {
     size_t n = std::char_traits<char>::length(literal);
-    if (text_.compare(pos_, n, literal) == 0) { pos_ += n; return true; }
+    if (text_.compare(pos_, n, literal) == 0) {
+      pos_ += n;
+      return true;
+    }
     return false;
   }
 
@@ -227,7 +259,10 @@ class Parser {
     ++pos_;
     Json obj = Json::Object();
     SkipSpace();
-    if (pos_ < text_.size() && text_[pos_] == '}') { ++pos_; return obj; }
+    if (pos_ < text_.size() && text_[pos_] == '}') {
+      ++pos_;
+      return obj;
+    }
     while (true) {
       SkipSpace();
       if (pos_ >= text_.size() || text_[pos_] != '"') Fail("expected key");
@@ -237,8 +272,14 @@ class Parser {
       ++pos_;
       obj[key] = ParseValue(depth + 1);
       SkipSpace();
-      if (pos_ < text_.size() && text_[pos_] == ',') { ++pos_; continue; }
-      if (pos_ < text_.size() && text_[pos_] == '}') { ++pos_; return obj; }
+      if (pos_ < text_.size() && text_[pos_] == ',') {
+        ++pos_;
+        continue;
+      }
+      if (pos_ < text_.size() && text_[pos_] == '}') {
+        ++pos_;
+        return obj;
+      }
       Fail("expected ',' or '}'");
     }
   }
@@ -247,12 +288,21 @@ class Parser {
     ++pos_;
     Json arr = Json::Array();
     SkipSpace();
-    if (pos_ < text_.size() && text_[pos_] == ']') { ++pos_; return arr; }
+    if (pos_ < text_.size() && text_[pos_] == ']') {
+      ++pos_;
+      return arr;
+    }
     while (true) {
       arr.push_back(ParseValue(depth + 1));
       SkipSpace();
-      if (pos_ < text_.size() && text_[pos_] == ',') { ++pos_; continue; }
-      if (pos_ < text_.size() && text_[pos_] == ']') { ++pos_; return arr; }
+      if (pos_ < text_.size() && text_[pos_] == ',') {
+        ++pos_;
+        continue;
+      }
+      if (pos_ < text_.size() && text_[pos_] == ']') {
+        ++pos_;
+        return arr;
+      }
       Fail("expected ',' or ']'");
     }
   }
@@ -263,18 +313,37 @@ class Parser {
     while (pos_ < text_.size()) {
       const char c = text_[pos_++];
       if (c == '"') return out;
-      if (c != '\\') { out.push_back(c); continue; }
+      if (c != '\\') {
+        out.push_back(c);
+        continue;
+      }
       if (pos_ >= text_.size()) break;
       const char e = text_[pos_++];
       switch (e) {
-        case '"': out.push_back('"'); break;
-        case '\\': out.push_back('\\'); break;
-        case '/': out.push_back('/'); break;
-        case 'b': out.push_back('\b'); break;
-        case 'f': out.push_back('\f'); break;
-        case 'n': out.push_back('\n'); break;
-        case 'r': out.push_back('\r'); break;
-        case 't': out.push_back('\t'); break;
+        case '"':
+          out.push_back('"');
+          break;
+        case '\\':
+          out.push_back('\\');
+          break;
+        case '/':
+          out.push_back('/');
+          break;
+        case 'b':
+          out.push_back('\b');
+          break;
+        case 'f':
+          out.push_back('\f');
+          break;
+        case 'n':
+          out.push_back('\n');
+          break;
+        case 'r':
+          out.push_back('\r');
+          break;
+        case 't':
+          out.push_back('\t');
+          break;
         case 'u': {
           if (pos_ + 4 > text_.size()) Fail("bad \\u escape");
           const unsigned code =
@@ -292,7 +361,8 @@ class Parser {
           }
           break;
         }
-        default: Fail("bad escape");
+        default:
+          Fail("bad escape");
       }
     }
     Fail("unterminated string");
@@ -304,7 +374,10 @@ class Parser {
     if (pos_ < text_.size() && text_[pos_] == '-') ++pos_;
     while (pos_ < text_.size()) {
       const char c = text_[pos_];
-      if (c >= '0' && c <= '9') { ++pos_; continue; }
+      if (c >= '0' && c <= '9') {
+        ++pos_;
+        continue;
+      }
       if (c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-') {
         is_double = true;
         ++pos_;
@@ -330,6 +403,8 @@ class Parser {
 
 }  // namespace
 
-Json Json::Parse(const std::string& text) { return Parser(text).ParseDocument(); }
+Json Json::Parse(const std::string& text) {
+  return Parser(text).ParseDocument();
+}
 
 }  // namespace dcslam

@@ -26,8 +26,16 @@ class Json {
   Json(const char* v) : type_(Type::kString), string_(v) {}
   Json(std::string v) : type_(Type::kString), string_(std::move(v)) {}
 
-  static Json Array() { Json j; j.type_ = Type::kArray; return j; }
-  static Json Object() { Json j; j.type_ = Type::kObject; return j; }
+  static Json Array() {
+    Json j;
+    j.type_ = Type::kArray;
+    return j;
+  }
+  static Json Object() {
+    Json j;
+    j.type_ = Type::kObject;
+    return j;
+  }
   template <typename T>
   static Json ArrayOf(const std::vector<T>& values) {
     Json j = Array();

@@ -33,7 +33,7 @@ class LogMessage {
 #define DCSLAM_LOG_LEVEL_WARNING ::dcslam::LogLevel::kWarning
 #define DCSLAM_LOG_LEVEL_ERROR ::dcslam::LogLevel::kError
 
-#define DCSLAM_LOG(severity)                                             \
-  if (DCSLAM_LOG_LEVEL_##severity < ::dcslam::GetLogLevel()) {          \
-  } else                                                                 \
+#define DCSLAM_LOG(severity)                                   \
+  if (DCSLAM_LOG_LEVEL_##severity < ::dcslam::GetLogLevel()) { \
+  } else                                                       \
     ::dcslam::LogMessage(DCSLAM_LOG_LEVEL_##severity).stream()

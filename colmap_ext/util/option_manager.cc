@@ -115,8 +115,8 @@ bool OptionManager::Parse(const std::vector<std::string>& args) {
     }
     po::notify(vm);
   } catch (const po::error& e) {
-    DCSLAM_THROW("dcslam " << command_ << ": " << e.what()
-                           << " (see dcslam " << command_ << " -h)");
+    DCSLAM_THROW("dcslam " << command_ << ": " << e.what() << " (see dcslam "
+                           << command_ << " -h)");
   }
   SetLogLevel(ParseLogLevel(log_level_));
   return true;

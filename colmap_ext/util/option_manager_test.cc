@@ -28,8 +28,8 @@ TEST(OptionManager, ParsesSectionedOptions) {
   TestOptions o;
   OptionManager om("test");
   Register(&om, &o);
-  ASSERT_TRUE(om.Parse({"--dataset_path", "/d", "--Section.num", "7",
-                        "--Other.flag", "1"}));
+  ASSERT_TRUE(om.Parse(
+      {"--dataset_path", "/d", "--Section.num", "7", "--Other.flag", "1"}));
   EXPECT_EQ(o.path, "/d");
   EXPECT_EQ(o.num, 7);
   EXPECT_EQ(o.ratio, 0.5);

@@ -37,9 +37,9 @@ void ProgressReporter::Print(bool final_line) {
                   static_cast<long long>(total_), elapsed, rate);
   } else {
     const double eta = rate > 0 ? (total_ - done_) / rate : 0.0;
-    std::snprintf(buf, sizeof(buf), "%s: %lld/%lld (%.0f%%), %.1f/s, ETA %.0f s",
-                  label_.c_str(), static_cast<long long>(done_),
-                  static_cast<long long>(total_),
+    std::snprintf(buf, sizeof(buf),
+                  "%s: %lld/%lld (%.0f%%), %.1f/s, ETA %.0f s", label_.c_str(),
+                  static_cast<long long>(done_), static_cast<long long>(total_),
                   total_ > 0 ? 100.0 * done_ / total_ : 100.0, rate, eta);
   }
   DCSLAM_LOG(INFO) << buf;

@@ -44,7 +44,9 @@ std::string Workspace::UnifiedModelDir() const {
 std::string Workspace::DocumentationTrajectoryPath() const {
   return JoinPaths(path_, "documentation", "trajectory.txt");
 }
-std::string Workspace::ReportsDir() const { return JoinPaths(path_, "reports"); }
+std::string Workspace::ReportsDir() const {
+  return JoinPaths(path_, "reports");
+}
 std::string Workspace::ReportPath(const std::string& command) const {
   return JoinPaths(ReportsDir(), command + ".json");
 }

@@ -1,6 +1,7 @@
-// The shared output layout of every pipeline command (docs/workspace_format.md).
-// Commands add to one workspace; a command refuses to replace its own earlier
-// outputs unless overwrite is set, and never writes into the dataset.
+// The shared output layout of every pipeline command
+// (docs/workspace_format.md). Commands add to one workspace; a command refuses
+// to replace its own earlier outputs unless overwrite is set, and never writes
+// into the dataset.
 #pragma once
 
 #include <string>
@@ -21,12 +22,12 @@ class Workspace {
   bool overwrite() const { return overwrite_; }
 
   std::string DatabasePath() const;
-  std::string LocalizationDir() const;       // localization/
+  std::string LocalizationDir() const;  // localization/
   std::string LocalizationTrajectoryPath() const;
   std::string LocalizationModelDir() const;  // localization/sparse/
   std::string FragmentsDir() const;          // fragments/
   std::string FragmentDir(int fragment_id) const;
-  std::string UnifiedModelDir() const;       // sparse/0/
+  std::string UnifiedModelDir() const;  // sparse/0/
   std::string DocumentationTrajectoryPath() const;
   std::string ReportsDir() const;
   std::string ReportPath(const std::string& command) const;

@@ -44,12 +44,11 @@ CameraStream LoadCameraStream(const std::string& root, const std::string& name,
     const std::string first = JoinPaths(dir, "data", entries.front().filename);
     const cv::Mat image = cv::imread(first, cv::IMREAD_UNCHANGED);
     DCSLAM_CHECK(!image.empty(), first << ": cannot decode image");
-    DCSLAM_CHECK(image.cols == stream.sensor.width &&
-                     image.rows == stream.sensor.height,
-                 first << ": image is " << image.cols << "x" << image.rows
-                       << " but " << JoinPaths(dir, "sensor.yaml")
-                       << " says " << stream.sensor.width << "x"
-                       << stream.sensor.height);
+    DCSLAM_CHECK(
+        image.cols == stream.sensor.width && image.rows == stream.sensor.height,
+        first << ": image is " << image.cols << "x" << image.rows << " but "
+              << JoinPaths(dir, "sensor.yaml") << " says "
+              << stream.sensor.width << "x" << stream.sensor.height);
   }
   stream.images = std::move(entries);
   return stream;
@@ -100,11 +99,10 @@ Dataset LoadDataset(const std::string& root, const DatasetOptions& options) {
                      d.cam0->sensor.height == d.cam1->sensor.height,
                  root << ": cam0 and cam1 resolutions differ");
     if (d.cam0->images.size() != d.cam1->images.size()) {
-      d.warnings.push_back(root + ": cam0 has " +
-                           std::to_string(d.cam0->images.size()) +
-                           " images but cam1 has " +
-                           std::to_string(d.cam1->images.size()) +
-                           "; frames without a partner are skipped");
+      d.warnings.push_back(
+          root + ": cam0 has " + std::to_string(d.cam0->images.size()) +
+          " images but cam1 has " + std::to_string(d.cam1->images.size()) +
+          "; frames without a partner are skipped");
     }
   }
   const std::string gcp = JoinPaths(root, "gcp.csv");
@@ -133,7 +131,8 @@ Json Dataset::Summary() const {
     const CameraStream& s = **cam;
     Json c;
     c["num_images"] = static_cast<int64_t>(s.images.size());
-    c["resolution"] = Json::ArrayOf(std::vector<int>{s.sensor.width, s.sensor.height});
+    c["resolution"] =
+        Json::ArrayOf(std::vector<int>{s.sensor.width, s.sensor.height});
     c["rate_hz"] = s.sensor.rate_hz;
     c["rectified"] = s.sensor.IsRectified();
     c["first_timestamp_ns"] = s.images.front().timestamp_ns;

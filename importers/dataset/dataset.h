@@ -36,8 +36,8 @@ struct DatasetOptions {
 struct Dataset {
   std::string root;
   std::optional<CameraStream> cam0, cam1, cam2;
-  std::vector<GroundControlPoint> gcps;        // Empty if no gcp.csv.
-  std::vector<TimedPose> groundtruth_cam0;     // Empty if absent.
+  std::vector<GroundControlPoint> gcps;     // Empty if no gcp.csv.
+  std::vector<TimedPose> groundtruth_cam0;  // Empty if absent.
   std::vector<TimedPose> groundtruth_cam2;
   std::vector<std::string> warnings;
 

@@ -52,21 +52,21 @@ std::vector<ImageEntry> ReadDataCsv(const std::string& path) {
                  path << ":" << n << ": bad timestamp '" << f[0]
                       << "' (integer nanoseconds expected)");
     e.filename = f[1];
-    DCSLAM_CHECK(!e.filename.empty() &&
-                     e.filename.find('/') == std::string::npos,
-                 path << ":" << n << ": bad file name '" << e.filename << "'");
+    DCSLAM_CHECK(
+        !e.filename.empty() && e.filename.find('/') == std::string::npos,
+        path << ":" << n << ": bad file name '" << e.filename << "'");
     if (!entries.empty()) {
-      DCSLAM_CHECK(e.timestamp_ns != entries.back().timestamp_ns,
-                   path << ":" << n << ": duplicate timestamp "
-                        << e.timestamp_ns);
+      DCSLAM_CHECK(
+          e.timestamp_ns != entries.back().timestamp_ns,
+          path << ":" << n << ": duplicate timestamp " << e.timestamp_ns);
       DCSLAM_CHECK(e.timestamp_ns > entries.back().timestamp_ns,
                    path << ":" << n << ": timestamp " << e.timestamp_ns
                         << " is earlier than the previous row's "
                         << entries.back().timestamp_ns);
     }
-    DCSLAM_CHECK(names.insert(e.filename).second,
-                 path << ":" << n << ": file " << e.filename
-                      << " is listed twice");
+    DCSLAM_CHECK(names.insert(e.filename).second, path << ":" << n << ": file "
+                                                       << e.filename
+                                                       << " is listed twice");
     entries.push_back(e);
   });
   return entries;
@@ -89,10 +89,10 @@ std::vector<GroundControlPoint> ReadGcpCsv(const std::string& path) {
   ForEachRow(path, ',', [&](const std::vector<std::string>& f, int n) {
     if (!header_seen) {
       header_seen = true;
-      DCSLAM_CHECK(f.size() == 5 && f[0] == "tag_id" && f[1] == "x" &&
-                       f[2] == "y" && f[3] == "z" && f[4] == "sigma",
-                   path << ":" << n
-                        << ": expected the header 'tag_id,x,y,z,sigma'");
+      DCSLAM_CHECK(
+          f.size() == 5 && f[0] == "tag_id" && f[1] == "x" && f[2] == "y" &&
+              f[3] == "z" && f[4] == "sigma",
+          path << ":" << n << ": expected the header 'tag_id,x,y,z,sigma'");
       return;
     }
     DCSLAM_CHECK(f.size() == 5,
@@ -145,7 +145,8 @@ std::vector<TimedPose> ReadTumTrajectory(const std::string& path) {
     const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
     DCSLAM_CHECK(std::abs(q.norm() - 1.0) < 1e-3,
                  path << ":" << n << ": quaternion is not unit length");
-    p.world_from_cam = Rigid3d(q.normalized(), Eigen::Vector3d(v[0], v[1], v[2]));
+    p.world_from_cam =
+        Rigid3d(q.normalized(), Eigen::Vector3d(v[0], v[1], v[2]));
     DCSLAM_CHECK(poses.empty() || p.timestamp_ns > poses.back().timestamp_ns,
                  path << ":" << n << ": timestamps must strictly increase");
     poses.push_back(p);

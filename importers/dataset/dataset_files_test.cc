@@ -23,8 +23,8 @@ void ExpectErrorContaining(const std::function<void()>& fn,
 TEST(DataCsv, RoundTripAndValidation) {
   const std::string dir = CreateTestDir();
   const std::string path = JoinPaths(dir, "data.csv");
-  WriteDataCsv(path, {{1700000000000000000, "a.png"},
-                      {1700000000016666667, "b.png"}});
+  WriteDataCsv(
+      path, {{1700000000000000000, "a.png"}, {1700000000016666667, "b.png"}});
   const auto entries = ReadDataCsv(path);
   ASSERT_EQ(entries.size(), 2u);
   EXPECT_EQ(entries[1].timestamp_ns, 1700000000016666667);
@@ -33,7 +33,8 @@ TEST(DataCsv, RoundTripAndValidation) {
   WriteFileAtomic(path, "#timestamp [ns],filename\n10,a.png\n10,b.png\n");
   ExpectErrorContaining([&] { ReadDataCsv(path); }, ":3: duplicate timestamp");
   WriteFileAtomic(path, "#timestamp [ns],filename\n10,a.png\n5,b.png\n");
-  ExpectErrorContaining([&] { ReadDataCsv(path); }, ":3: timestamp 5 is earlier");
+  ExpectErrorContaining([&] { ReadDataCsv(path); },
+                        ":3: timestamp 5 is earlier");
   WriteFileAtomic(path, "#timestamp [ns],filename\n10,a.png,extra\n");
   ExpectErrorContaining([&] { ReadDataCsv(path); }, ":2: expected");
   WriteFileAtomic(path, "#timestamp [ns],filename\n1.5,a.png\n");
@@ -76,10 +77,10 @@ TEST(TumTrajectory, RoundTripIsExactInTime) {
   ASSERT_EQ(back.size(), poses.size());
   for (size_t i = 0; i < poses.size(); ++i) {
     EXPECT_EQ(back[i].timestamp_ns, poses[i].timestamp_ns);
-    EXPECT_LT((back[i].world_from_cam.ToMatrix() -
-               poses[i].world_from_cam.ToMatrix())
-                  .norm(),
-              1e-10);
+    EXPECT_LT(
+        (back[i].world_from_cam.ToMatrix() - poses[i].world_from_cam.ToMatrix())
+            .norm(),
+        1e-10);
   }
   WriteFileAtomic(path, "1.0 0 0 0 0 0 0 1\n0.5 0 0 0 0 0 0 1\n");
   ExpectErrorContaining([&] { ReadTumTrajectory(path); }, ":2: timestamps");

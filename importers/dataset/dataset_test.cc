@@ -11,8 +11,8 @@
 namespace dcslam {
 namespace {
 
-void WriteCamera(const std::string& root, const std::string& name, int w,
-                 int h, int num_images) {
+void WriteCamera(const std::string& root, const std::string& name, int w, int h,
+                 int num_images) {
   const std::string dir = JoinPaths(root, name);
   CreateDirs(JoinPaths(dir, "data"));
   SensorConfig c;
@@ -25,8 +25,8 @@ void WriteCamera(const std::string& root, const std::string& name, int w,
   std::vector<ImageEntry> entries;
   for (int i = 0; i < num_images; ++i) {
     ImageEntry e{1000 + i * 50000000LL, std::to_string(i) + ".png"};
-    cv::imwrite(JoinPaths(dir, "data", e.filename), cv::Mat(h, w, CV_8UC1,
-                                                             cv::Scalar(i)));
+    cv::imwrite(JoinPaths(dir, "data", e.filename),
+                cv::Mat(h, w, CV_8UC1, cv::Scalar(i)));
     entries.push_back(e);
   }
   WriteDataCsv(JoinPaths(dir, "data.csv"), entries);

@@ -46,8 +46,8 @@ Eigen::Matrix4d ReadMatrix4(const std::string& path, const YAML::Node& root,
   const int cols = Get<int>(path, node, "cols");
   const auto data = Get<std::vector<double>>(path, node, "data");
   DCSLAM_CHECK(rows == 4 && cols == 4 && data.size() == 16,
-               Where(path, node) << ": '" << key
-                                 << "' must be a 4x4 matrix with 16 values");
+               Where(path, node)
+                   << ": '" << key << "' must be a 4x4 matrix with 16 values");
   Eigen::Matrix4d m;
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) m(r, c) = data[4 * r + c];
@@ -75,8 +75,8 @@ void SensorConfig::Check(const std::string& context) const {
                           "equidistant)");
   DCSLAM_CHECK(distortion_coefficients.size() == 4,
                context << ": distortion_coefficients needs 4 values");
-  for (const auto& sigma : {time_offset_sigma_s, extrinsic_sigma_m,
-                            extrinsic_sigma_deg}) {
+  for (const auto& sigma :
+       {time_offset_sigma_s, extrinsic_sigma_m, extrinsic_sigma_deg}) {
     DCSLAM_CHECK(!sigma || *sigma > 0, context << ": sigmas must be > 0");
   }
 }
@@ -102,10 +102,12 @@ Camera SensorConfig::ToColmapCamera(camera_t camera_id) const {
     camera.params = {intrinsics[0], intrinsics[1], cx, cy};
   } else if (distortion_model == "radial-tangential") {
     camera.model_id = CameraModelId::kOpenCV;
-    camera.params = {intrinsics[0], intrinsics[1], cx, cy, d[0], d[1], d[2], d[3]};
+    camera.params = {intrinsics[0], intrinsics[1], cx,   cy,
+                     d[0],          d[1],          d[2], d[3]};
   } else {
     camera.model_id = CameraModelId::kOpenCVFisheye;
-    camera.params = {intrinsics[0], intrinsics[1], cx, cy, d[0], d[1], d[2], d[3]};
+    camera.params = {intrinsics[0], intrinsics[1], cx,   cy,
+                     d[0],          d[1],          d[2], d[3]};
   }
   return camera;
 }
@@ -142,12 +144,13 @@ SensorConfig ReadSensorYaml(const std::string& path) {
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
-    DCSLAM_THROW(path << ":" << e.mark.line + 1 << ": malformed YAML ("
-                      << e.msg << ")");
+    DCSLAM_THROW(path << ":" << e.mark.line + 1 << ": malformed YAML (" << e.msg
+                      << ")");
   }
   DCSLAM_CHECK(root.IsMap(), path << ": expected a YAML mapping");
   SensorConfig c;
-  if (root["comment"].IsDefined()) c.comment = root["comment"].as<std::string>("");
+  if (root["comment"].IsDefined())
+    c.comment = root["comment"].as<std::string>("");
   c.body_from_sensor = [&] {
     const Eigen::Matrix4d m = ReadMatrix4(path, root, "T_BS");
     try {
@@ -158,8 +161,8 @@ SensorConfig ReadSensorYaml(const std::string& path) {
   }();
   c.rate_hz = Get<double>(path, root, "rate_hz");
   const auto resolution = Get<std::vector<int>>(path, root, "resolution");
-  DCSLAM_CHECK(resolution.size() == 2,
-               Where(path, root["resolution"]) << ": resolution must be [w, h]");
+  DCSLAM_CHECK(resolution.size() == 2, Where(path, root["resolution"])
+                                           << ": resolution must be [w, h]");
   c.width = resolution[0];
   c.height = resolution[1];
   c.camera_model = Get<std::string>(path, root, "camera_model");
@@ -203,8 +206,7 @@ std::string SensorYamlString(const SensorConfig& c) {
      << "resolution: [" << c.width << ", " << c.height << "]\n"
      << "camera_model: " << c.camera_model << "\n"
      << "intrinsics: [" << c.intrinsics[0] << ", " << c.intrinsics[1] << ", "
-     << c.intrinsics[2] << ", " << c.intrinsics[3]
-     << "] #fu, fv, cu, cv\n"
+     << c.intrinsics[2] << ", " << c.intrinsics[3] << "] #fu, fv, cu, cv\n"
      << "distortion_model: " << c.distortion_model << "\n"
      << "distortion_coefficients: [";
   for (size_t i = 0; i < c.distortion_coefficients.size(); ++i) {

@@ -71,9 +71,9 @@ TEST(SensorConfig, WriteReadRoundTripWithPriors) {
   const std::string path = JoinPaths(dir, "sensor.yaml");
   WriteSensorYaml(path, c);
   const SensorConfig r = ReadSensorYaml(path);
-  EXPECT_LT((r.body_from_sensor.ToMatrix() - c.body_from_sensor.ToMatrix())
-                .norm(),
-            1e-12);
+  EXPECT_LT(
+      (r.body_from_sensor.ToMatrix() - c.body_from_sensor.ToMatrix()).norm(),
+      1e-12);
   EXPECT_EQ(r.intrinsics, c.intrinsics);
   EXPECT_EQ(r.distortion_coefficients, c.distortion_coefficients);
   EXPECT_EQ(*r.time_offset_prior_s, 0.3);
@@ -99,7 +99,8 @@ TEST(SensorConfig, PixelConventionMatchesOpenCvProjection) {
         Eigen::Vector3d(0, 0, 1)}) {
     std::vector<cv::Point3d> obj = {cv::Point3d(x.x(), x.y(), x.z())};
     std::vector<cv::Point2d> img;
-    cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, dist, img);
+    cv::projectPoints(obj, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, dist,
+                      img);
     const Eigen::Vector2d colmap = cam.ImgFromCam(x);
     EXPECT_NEAR(colmap.x() - 0.5, img[0].x, 1e-9);
     EXPECT_NEAR(colmap.y() - 0.5, img[0].y, 1e-9);

@@ -7,6 +7,7 @@ namespace dcslam {
 int RunDatabaseCreator(int argc, char** argv);
 int RunDatasetValidator(int argc, char** argv);
 int RunModelAnalyzer(int argc, char** argv);
+int RunModelComparer(int argc, char** argv);
 int RunModelConverter(int argc, char** argv);
 int RunSyntheticDatabase(int argc, char** argv);
 

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "colmap_ext/scene/database.h"
+#include "colmap_ext/scene/model_comparison.h"
 #include "colmap_ext/scene/reconstruction_io.h"
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/file.h"
@@ -13,8 +14,9 @@ namespace dcslam {
 
 int RunDatabaseCreator(int argc, char** argv) {
   std::string database_path;
-  OptionManager options("database_creator",
-                        "Creates a COLMAP 3.8 database (plus dcslam_* tables).");
+  OptionManager options(
+      "database_creator",
+      "Creates a COLMAP 3.8 database (plus dcslam_* tables).");
   options.AddRequiredOption("database_path", &database_path);
   if (!options.Parse(argc, argv)) return EXIT_SUCCESS;
   // Opening an existing COLMAP database only adds missing dcslam_* tables.
@@ -42,8 +44,7 @@ Json ModelStatistics(const Reconstruction& rec) {
       ++error_count;
     }
   }
-  j["mean_reprojection_error_px"] =
-      error_count ? error_sum / error_count : 0.0;
+  j["mean_reprojection_error_px"] = error_count ? error_sum / error_count : 0.0;
   j["num_rigs"] = static_cast<int64_t>(rec.rigs.size());
   j["num_frames"] = static_cast<int64_t>(rec.frames.size());
   return j;
@@ -65,13 +66,39 @@ int RunModelAnalyzer(int argc, char** argv) {
             << "Registered images: " << stats.at("num_images").AsInt() << "\n"
             << "Points: " << stats.at("num_points3D").AsInt() << "\n"
             << "Observations: " << stats.at("num_observations").AsInt() << "\n"
-            << "Mean track length: "
-            << stats.at("mean_track_length").AsDouble() << "\n"
+            << "Mean track length: " << stats.at("mean_track_length").AsDouble()
+            << "\n"
             << "Mean observations per image: "
             << stats.at("mean_observations_per_image").AsDouble() << "\n"
             << "Mean reprojection error: "
             << stats.at("mean_reprojection_error_px").AsDouble() << "px\n";
   if (!output_path.empty()) WriteFileAtomic(output_path, stats.Dump());
+  return EXIT_SUCCESS;
+}
+
+int RunModelComparer(int argc, char** argv) {
+  std::string input_path, reference_path, output_path;
+  ModelComparisonOptions compare;
+  bool estimate_scale = true;
+  OptionManager options(
+      "model_comparer",
+      "Aligns --input_path to --reference_path (images matched by name) with "
+      "a robust Sim3 on camera centres and reports position/rotation errors.");
+  options.AddRequiredOption("input_path", &input_path);
+  options.AddRequiredOption("reference_path", &reference_path);
+  options.AddDefaultOption("output_path", &output_path, "optional JSON file");
+  options.AddDefaultOption("Comparison.estimate_scale", &estimate_scale);
+  options.AddDefaultOption("Comparison.max_error_fraction",
+                           &compare.max_error_fraction,
+                           "RANSAC inlier threshold / reference extent");
+  if (!options.Parse(argc, argv)) return EXIT_SUCCESS;
+  compare.alignment =
+      estimate_scale ? AlignmentModel::kSim3 : AlignmentModel::kRigid3;
+  const ModelComparison result =
+      CompareModels(ReadModel(input_path), ReadModel(reference_path), compare);
+  const Json json = result.ToJson();
+  std::cout << json.Dump();
+  if (!output_path.empty()) WriteFileAtomic(output_path, json.Dump());
   return EXIT_SUCCESS;
 }
 
@@ -97,7 +124,8 @@ int RunModelConverter(int argc, char** argv) {
   }
   const Reconstruction rec = ReadModel(input_path);
   CreateDirs(output_path);
-  const std::string ext = write.format == ModelFormat::kBinary ? ".bin" : ".txt";
+  const std::string ext =
+      write.format == ModelFormat::kBinary ? ".bin" : ".txt";
   DCSLAM_CHECK(overwrite || !ExistsFile(JoinPaths(output_path, "images" + ext)),
                output_path << ": already holds a model; pass --overwrite 1 to "
                               "replace it");

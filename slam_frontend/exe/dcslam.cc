@@ -24,6 +24,8 @@ const std::vector<Command>& Commands() {
        "check a dataset folder and summarize its cameras"},
       {"model_analyzer", dcslam::RunModelAnalyzer,
        "print statistics of a COLMAP sparse model"},
+      {"model_comparer", dcslam::RunModelComparer,
+       "align a model to a reference by camera centres; report errors"},
       {"model_converter", dcslam::RunModelConverter,
        "convert a COLMAP sparse model between BIN and TXT"},
       {"synthetic_database", dcslam::RunSyntheticDatabase,

@@ -1,0 +1,119 @@
+// The dcslam command line: help, option errors, INI projects, and the
+// refusal to replace outputs.
+#include <gtest/gtest.h>
+
+#include "colmap_ext/scene/reconstruction_io.h"
+#include "colmap_ext/util/file.h"
+#include "colmap_ext/util/json.h"
+#include "colmap_ext/util/testing.h"
+
+namespace dcslam {
+namespace {
+
+int Dcslam(const std::string& args, std::string* output) {
+  return RunShell(DcslamBinary() + " " + args, output);
+}
+
+TEST(Cli, HelpListsCommandsAndOptions) {
+  std::string out;
+  ASSERT_EQ(Dcslam("help", &out), 0);
+  for (const char* command :
+       {"database_creator", "dataset_validator", "model_analyzer",
+        "model_converter", "synthetic_database"}) {
+    EXPECT_NE(out.find(command), std::string::npos) << command;
+  }
+  ASSERT_EQ(Dcslam("synthetic_database -h", &out), 0);
+  EXPECT_NE(out.find("--Synthetic.num_images"), std::string::npos);
+  EXPECT_NE(out.find("--project_path"), std::string::npos);
+}
+
+TEST(Cli, ErrorsAreOneLineAndNonZero) {
+  std::string out;
+  EXPECT_NE(Dcslam("no_such_command", &out), 0);
+  EXPECT_NE(out.find("unknown command"), std::string::npos);
+  EXPECT_NE(Dcslam("synthetic_database --Synthetic.nmu_images 3", &out), 0);
+  EXPECT_NE(out.find("Synthetic.nmu_images"), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  EXPECT_NE(Dcslam("model_analyzer --path /nonexistent/model", &out), 0);
+  EXPECT_NE(out.find("/nonexistent/model"), std::string::npos) << out;
+  EXPECT_NE(Dcslam("dataset_validator --dataset_path /nonexistent/ds", &out),
+            0);
+  EXPECT_NE(out.find("/nonexistent/ds"), std::string::npos) << out;
+}
+
+TEST(Cli, ProjectIniReproducesARun) {
+  const std::string dir = CreateTestDir();
+  std::string out;
+  ASSERT_EQ(Dcslam("synthetic_database --workspace_path " + dir +
+                       "/a --Synthetic.num_images 9 --Synthetic.seed 4",
+                   &out),
+            0)
+      << out;
+  const std::string ini = dir + "/a/reports/synthetic_database.ini";
+  ASSERT_TRUE(ExistsFile(ini));
+  EXPECT_NE(ReadTextFile(ini).find("num_images=9"), std::string::npos);
+  // The INI's workspace_path is overridden on the command line.
+  ASSERT_EQ(Dcslam("synthetic_database --project_path " + ini +
+                       " --workspace_path " + dir + "/b",
+                   &out),
+            0)
+      << out;
+  const Json a =
+      Json::Parse(ReadTextFile(dir + "/a/reports/synthetic_database.json"));
+  const Json b =
+      Json::Parse(ReadTextFile(dir + "/b/reports/synthetic_database.json"));
+  EXPECT_EQ(a.at("num_images").AsInt(), 9);
+  EXPECT_EQ(a.at("num_points3D").AsInt(), b.at("num_points3D").AsInt());
+  EXPECT_EQ(a.at("num_verified_pairs").AsInt(),
+            b.at("num_verified_pairs").AsInt());
+}
+
+TEST(Cli, OutputsAreNotReplacedWithoutOverwrite) {
+  const std::string dir = CreateTestDir();
+  std::string out;
+  ASSERT_EQ(Dcslam("synthetic_database --workspace_path " + dir, &out), 0);
+  const std::string before = ReadTextFile(dir + "/database.db");
+  EXPECT_NE(Dcslam("synthetic_database --workspace_path " + dir +
+                       " --Synthetic.seed 9",
+                   &out),
+            0);
+  EXPECT_NE(out.find("--overwrite"), std::string::npos) << out;
+  EXPECT_EQ(ReadTextFile(dir + "/database.db"), before);
+  EXPECT_EQ(Dcslam("synthetic_database --workspace_path " + dir +
+                       " --Synthetic.seed 9 --overwrite 1",
+                   &out),
+            0)
+      << out;
+  EXPECT_NE(ReadTextFile(dir + "/database.db"), before);
+}
+
+TEST(Cli, ModelConverterRoundTrip) {
+  const std::string dir = CreateTestDir();
+  std::string out;
+  ASSERT_EQ(Dcslam("synthetic_database --workspace_path " + dir, &out), 0);
+  const std::string model = dir + "/groundtruth/sparse";
+  ASSERT_EQ(Dcslam("model_converter --input_path " + model + " --output_path " +
+                       dir + "/txt --output_type TXT",
+                   &out),
+            0)
+      << out;
+  ASSERT_EQ(Dcslam("model_analyzer --path " + dir + "/txt --output_path " +
+                       dir + "/stats.json",
+                   &out),
+            0)
+      << out;
+  const Json stats = Json::Parse(ReadTextFile(dir + "/stats.json"));
+  EXPECT_EQ(stats.at("num_points3D").AsInt(),
+            static_cast<int64_t>(ReadModel(model).points3D.size()));
+  EXPECT_NE(Dcslam("model_converter --input_path " + model + " --output_path " +
+                       dir + "/txt --output_type TXT",
+                   &out),
+            0);
+  EXPECT_NE(Dcslam("model_converter --input_path " + model + " --output_path " +
+                       dir + "/x --output_type PLYX",
+                   &out),
+            0);
+}
+
+}  // namespace
+}  // namespace dcslam
