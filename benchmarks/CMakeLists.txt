@@ -1,1 +1,1 @@
-
+add_subdirectory(trajectory_eval)

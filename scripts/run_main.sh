@@ -17,8 +17,12 @@ mkdir -p "$WS"
   --Synthetic.keypoint_noise_px 0.5
 mkdir -p "$WS/sparse" "$WS/images"
 rm -rf "$WS/sparse/"*
+# The camera is calibrated (prior focal length): keep intrinsics fixed, as
+# refining them on a near-planar downward survey trades focal length
+# against height.
 colmap mapper --database_path "$WS/database.db" --image_path "$WS/images" \
-  --output_path "$WS/sparse" > "$WS/reports/colmap_mapper.log" 2>&1
+  --output_path "$WS/sparse" --Mapper.ba_refine_focal_length 0 \
+  --Mapper.ba_refine_extra_params 0 > "$WS/reports/colmap_mapper.log" 2>&1
 "$DCSLAM" model_analyzer --path "$WS/sparse/0" \
   --output_path "$WS/reports/model_analyzer.json"
 "$DCSLAM" model_comparer --input_path "$WS/sparse/0" \
