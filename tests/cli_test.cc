@@ -2,6 +2,9 @@
 // refusal to replace outputs.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+
 #include "colmap_ext/scene/reconstruction_io.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/json.h"
@@ -111,6 +114,52 @@ TEST(Cli, ModelConverterRoundTrip) {
             0);
   EXPECT_NE(Dcslam("model_converter --input_path " + model + " --output_path " +
                        dir + "/x --output_type PLYX",
+                   &out),
+            0);
+}
+
+TEST(Cli, TrajectoryEvaluatorAlignsAndReports) {
+  const std::string dir = CreateTestDir();
+  // A helix and the same helix moved rigidly by (1, 2, 3) with a 90 deg yaw.
+  std::string reference, estimate;
+  for (int i = 0; i < 50; ++i) {
+    const double a = 0.2 * i;
+    const double x = std::cos(a), y = std::sin(a), z = 0.05 * i;
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "%d.000000000 %.12f %.12f %.12f 0 0 0 1\n", i, x, y, z);
+    reference += line;
+    std::snprintf(line, sizeof(line),
+                  "%d.000000000 %.12f %.12f %.12f 0 0 0.7071067811865476 "
+                  "0.7071067811865476\n",
+                  i, -y + 1, x + 2, z + 3);
+    estimate += line;
+  }
+  WriteFileAtomic(dir + "/ref.txt", reference);
+  WriteFileAtomic(dir + "/est.txt", estimate);
+  std::string out;
+  ASSERT_EQ(Dcslam("trajectory_evaluator --estimate_path " + dir +
+                       "/est.txt --reference_path " + dir +
+                       "/ref.txt --output_path " + dir + "/ate.json",
+                   &out),
+            0)
+      << out;
+  const Json ate = Json::Parse(ReadTextFile(dir + "/ate.json"));
+  EXPECT_EQ(ate.at("num_associated").AsInt(), 50);
+  EXPECT_LT(ate.at("ate_translation_m").at("rmse").AsDouble(), 1e-9);
+  // Without alignment the offset shows.
+  ASSERT_EQ(Dcslam("trajectory_evaluator --estimate_path " + dir +
+                       "/est.txt --reference_path " + dir +
+                       "/ref.txt --Evaluation.alignment NONE --output_path " +
+                       dir + "/raw.json",
+                   &out),
+            0)
+      << out;
+  const Json raw = Json::Parse(ReadTextFile(dir + "/raw.json"));
+  EXPECT_GT(raw.at("ate_translation_m").at("rmse").AsDouble(), 1.0);
+  EXPECT_NE(Dcslam("trajectory_evaluator --estimate_path " + dir +
+                       "/est.txt --reference_path " + dir +
+                       "/ref.txt --Evaluation.alignment AFFINE",
                    &out),
             0);
 }

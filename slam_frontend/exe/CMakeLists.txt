@@ -1,7 +1,9 @@
-add_executable(dcslam dcslam.cc commands_dataset.cc commands_io.cc)
+add_executable(dcslam dcslam.cc commands_dataset.cc commands_eval.cc
+                      commands_io.cc)
 target_link_libraries(dcslam PRIVATE dcslam_dataset dcslam_synthetic
                                      dcslam_reconstruction dcslam_database
-                                     dcslam_workspace dcslam_util)
+                                     dcslam_workspace dcslam_trajectory_eval
+                                     dcslam_util)
 # Runs from the build tree as it is: build/dcslam.
 set_target_properties(dcslam PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                         ${CMAKE_BINARY_DIR})

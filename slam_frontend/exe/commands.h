@@ -10,5 +10,6 @@ int RunModelAnalyzer(int argc, char** argv);
 int RunModelComparer(int argc, char** argv);
 int RunModelConverter(int argc, char** argv);
 int RunSyntheticDatabase(int argc, char** argv);
+int RunTrajectoryEvaluator(int argc, char** argv);
 
 }  // namespace dcslam

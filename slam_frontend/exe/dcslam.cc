@@ -30,6 +30,8 @@ const std::vector<Command>& Commands() {
        "convert a COLMAP sparse model between BIN and TXT"},
       {"synthetic_database", dcslam::RunSyntheticDatabase,
        "write a synthetic scene as a COLMAP database plus its true model"},
+      {"trajectory_evaluator", dcslam::RunTrajectoryEvaluator,
+       "ATE/RPE of a TUM trajectory against a reference (evo conventions)"},
   };
   return commands;
 }
