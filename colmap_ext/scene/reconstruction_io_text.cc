@@ -42,20 +42,14 @@ void StripTrailingSpace(std::string* line) {
 }
 
 // Calls fn(line_stream, line_number) for each non-comment line.
-void ForEachDataLine(const std::string& path,
-                     const std::function<void(std::istringstream*, int)>& fn) {
-  const std::string text = ReadTextFile(path);
-  std::istringstream lines(text);
-  std::string line;
-  int number = 0;
-  while (std::getline(lines, line)) {
-    ++number;
-    line = Trim(line);
-    if (line.empty() || line[0] == '#') continue;
+void ForEachLineStream(
+    const std::string& path,
+    const std::function<void(std::istringstream*, int)>& fn) {
+  ForEachDataLine(path, [&](const std::string& line, int number) {
     std::istringstream ls(line);
     ls.imbue(std::locale::classic());
     fn(&ls, number);
-  }
+  });
 }
 
 void ReadPoseWxyz(std::istringstream* ls, Rigid3d* pose) {
@@ -73,7 +67,7 @@ void WritePoseWxyz(std::ostringstream* s, const Rigid3d& pose) {
 }
 
 void ReadCameras(const std::string& path, Reconstruction* rec) {
-  ForEachDataLine(path, [&](std::istringstream* ls, int n) {
+  ForEachLineStream(path, [&](std::istringstream* ls, int n) {
     Camera camera;
     std::string model;
     *ls >> camera.camera_id >> model >> camera.width >> camera.height;
@@ -138,7 +132,7 @@ void ReadImages(const std::string& path, Reconstruction* rec) {
 }
 
 void ReadPoints3D(const std::string& path, Reconstruction* rec) {
-  ForEachDataLine(path, [&](std::istringstream* ls, int n) {
+  ForEachLineStream(path, [&](std::istringstream* ls, int n) {
     point3D_t id;
     Point3D point;
     int r, g, b;
@@ -156,7 +150,7 @@ void ReadPoints3D(const std::string& path, Reconstruction* rec) {
 }
 
 void ReadRigs(const std::string& path, Reconstruction* rec) {
-  ForEachDataLine(path, [&](std::istringstream* ls, int n) {
+  ForEachLineStream(path, [&](std::istringstream* ls, int n) {
     Rig rig;
     uint64_t num_sensors = 0;
     std::string type;
@@ -180,7 +174,7 @@ void ReadRigs(const std::string& path, Reconstruction* rec) {
 }
 
 void ReadFrames(const std::string& path, Reconstruction* rec) {
-  ForEachDataLine(path, [&](std::istringstream* ls, int n) {
+  ForEachLineStream(path, [&](std::istringstream* ls, int n) {
     Frame frame;
     uint32_t num_data = 0;
     *ls >> frame.frame_id >> frame.rig_id;

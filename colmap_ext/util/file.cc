@@ -7,6 +7,7 @@
 #include <system_error>
 
 #include "colmap_ext/util/check.h"
+#include "colmap_ext/util/string.h"
 
 namespace dcslam {
 
@@ -45,6 +46,19 @@ std::string ReadTextFile(const std::string& path) {
   ss << file.rdbuf();
   DCSLAM_CHECK(!file.bad(), path << ": read error");
   return ss.str();
+}
+
+void ForEachDataLine(const std::string& path,
+                     const std::function<void(const std::string&, int)>& fn) {
+  std::istringstream lines(ReadTextFile(path));
+  std::string line;
+  int number = 0;
+  while (std::getline(lines, line)) {
+    ++number;
+    line = Trim(line);
+    if (line.empty() || line[0] == '#') continue;
+    fn(line, number);
+  }
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& contents) {

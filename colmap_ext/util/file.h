@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,11 @@ std::string JoinPaths(const std::string& a, const std::string& b,
                       const std::string& c);
 // Reads a whole file; throws dcslam::Error naming the file on failure.
 std::string ReadTextFile(const std::string& path);
+// Calls fn(trimmed_line, line_number) for every line of a text file that is
+// neither blank nor a '#' comment; line numbers start at 1 for error
+// messages. Throws dcslam::Error if the file cannot be read.
+void ForEachDataLine(const std::string& path,
+                     const std::function<void(const std::string&, int)>& fn);
 // Writes via a temporary file and rename, so readers never see a partial
 // file and a killed run leaves the previous version intact.
 void WriteFileAtomic(const std::string& path, const std::string& contents);

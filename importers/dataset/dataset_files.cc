@@ -15,14 +15,7 @@ namespace {
 // Calls fn(fields, line_number) for each non-empty, non-comment line.
 template <typename Fn>
 void ForEachRow(const std::string& path, char delimiter, Fn fn) {
-  const std::string text = ReadTextFile(path);
-  std::istringstream lines(text);
-  std::string line;
-  int number = 0;
-  while (std::getline(lines, line)) {
-    ++number;
-    line = Trim(line);
-    if (line.empty() || line[0] == '#') continue;
+  ForEachDataLine(path, [&](const std::string& line, int number) {
     std::vector<std::string> fields;
     if (delimiter == ' ') {
       std::istringstream ls(line);
@@ -34,7 +27,7 @@ void ForEachRow(const std::string& path, char delimiter, Fn fn) {
       }
     }
     fn(fields, number);
-  }
+  });
 }
 
 }  // namespace
