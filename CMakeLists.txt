@@ -19,6 +19,7 @@ find_package(SQLite3 REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+find_package(apriltag 3.3 REQUIRED)
 
 # Resources (vocabulary, presets) are found from the build tree without install.
 set(DCSLAM_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")

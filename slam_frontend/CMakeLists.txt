@@ -1,1 +1,2 @@
+add_subdirectory(gcp)
 add_subdirectory(exe)
