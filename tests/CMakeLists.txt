@@ -7,3 +7,19 @@ dcslam_add_test(NAME colmap_database_test SRCS colmap_database_test.cc
 dcslam_add_test(NAME cli_test SRCS cli_test.cc
                 DEPS dcslam_reconstruction dcslam_util
                 LABELS integration TIMEOUT 300)
+
+# One tiny simulated survey, rendered once per test run and shared by the
+# tests that need a dataset (CTest fixture "tiny_survey").
+set(DCSLAM_TINY_SURVEY ${CMAKE_BINARY_DIR}/fixtures/tiny_lawn)
+add_test(NAME fixture_tiny_survey
+         COMMAND dcslam simulate_survey --output_path ${DCSLAM_TINY_SURVEY}
+                 --preset tiny --scene lawn --seed 1 --overwrite 1)
+set_tests_properties(fixture_tiny_survey PROPERTIES
+                     FIXTURES_SETUP tiny_survey TIMEOUT 600
+                     LABELS integration)
+dcslam_add_test(NAME simulator_survey_check_test
+                SRCS simulator_survey_check_test.cc
+                DEPS dcslam_gcp dcslam_dataset dcslam_util yaml-cpp
+                     ${OpenCV_LIBS}
+                LABELS integration TIMEOUT 300 FIXTURES_REQUIRED tiny_survey
+                ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY})

@@ -9,6 +9,7 @@ int RunDatasetValidator(int argc, char** argv);
 int RunModelAnalyzer(int argc, char** argv);
 int RunModelComparer(int argc, char** argv);
 int RunModelConverter(int argc, char** argv);
+int RunSimulateSurvey(int argc, char** argv);
 int RunSyntheticDatabase(int argc, char** argv);
 int RunTrajectoryEvaluator(int argc, char** argv);
 

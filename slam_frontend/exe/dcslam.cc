@@ -28,6 +28,8 @@ const std::vector<Command>& Commands() {
        "align a model to a reference by camera centres; report errors"},
       {"model_converter", dcslam::RunModelConverter,
        "convert a COLMAP sparse model between BIN and TXT"},
+      {"simulate_survey", dcslam::RunSimulateSurvey,
+       "render a simulated dual-camera survey with exact ground truth"},
       {"synthetic_database", dcslam::RunSyntheticDatabase,
        "write a synthetic scene as a COLMAP database plus its true model"},
       {"trajectory_evaluator", dcslam::RunTrajectoryEvaluator,
