@@ -18,13 +18,12 @@ inline void BSplineWeights(float f, float* w) {
 }
 
 struct AxisSamples {
-  std::vector<int64_t> k;   // lattice index of the sample's cell
-  std::vector<float> w;     // 4 weights per sample
+  std::vector<int64_t> k;  // lattice index of the sample's cell
+  std::vector<float> w;    // 4 weights per sample
   int64_t kmin = 0, kmax = 0;
 };
 
-AxisSamples MakeAxis(double origin_mm, double texel_mm, int n,
-                     double cell_mm) {
+AxisSamples MakeAxis(double origin_mm, double texel_mm, int n, double cell_mm) {
   AxisSamples axis;
   axis.k.resize(n);
   axis.w.resize(static_cast<size_t>(n) * 4);
@@ -43,7 +42,8 @@ AxisSamples MakeAxis(double origin_mm, double texel_mm, int n,
 
 int PeriodCells(double period_mm, double* cell_mm) {
   if (period_mm <= 0.0) return 0;
-  const int cells = std::max(1, static_cast<int>(std::lround(period_mm / *cell_mm)));
+  const int cells =
+      std::max(1, static_cast<int>(std::lround(period_mm / *cell_mm)));
   *cell_mm = period_mm / cells;
   return cells;
 }

@@ -5,14 +5,13 @@
 // agree at their borders.
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <vector>
-
-#include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace dcslam {
 namespace ground_internal {
@@ -82,8 +81,12 @@ class Canvas {
  public:
   Canvas(cv::Mat* rgb, double x0_mm, double y0_mm, double texel_mm,
          int64_t global_i0, int64_t global_j0)
-      : rgb_(rgb), x0_(x0_mm), y0_(y0_mm), texel_(texel_mm),
-        gi0_(global_i0), gj0_(global_j0) {}
+      : rgb_(rgb),
+        x0_(x0_mm),
+        y0_(y0_mm),
+        texel_(texel_mm),
+        gi0_(global_i0),
+        gj0_(global_j0) {}
 
   int width() const { return rgb_->cols; }
   int height() const { return rgb_->rows; }
@@ -131,7 +134,8 @@ class Canvas {
     *i0 = std::max(0, static_cast<int>(std::floor((xmin - x0_) / texel_)));
     *j0 = std::max(0, static_cast<int>(std::floor((ymin - y0_) / texel_)));
     *i1 = std::min(width(), static_cast<int>(std::ceil((xmax - x0_) / texel_)));
-    *j1 = std::min(height(), static_cast<int>(std::ceil((ymax - y0_) / texel_)));
+    *j1 =
+        std::min(height(), static_cast<int>(std::ceil((ymax - y0_) / texel_)));
     return *i0 < *i1 && *j0 < *j1;
   }
 
@@ -250,10 +254,14 @@ void Canvas::Stroke(const Eigen::Vector2d* points, const float* half_widths,
     const float len2 = std::max(v.squaredNorm(), 1e-12f);
     const float len = std::sqrt(len2), inv_len2 = 1.0f / len2;
     const float rs = std::max(r[k], r[k + 1]) + half_soft + 1.0f;
-    const int i0 = std::max(bi0, static_cast<int>(std::min(a.x(), a.x() + v.x()) - rs));
-    const int i1 = std::min(bi1, static_cast<int>(std::max(a.x(), a.x() + v.x()) + rs) + 1);
-    const int j0 = std::max(bj0, static_cast<int>(std::min(a.y(), a.y() + v.y()) - rs));
-    const int j1 = std::min(bj1, static_cast<int>(std::max(a.y(), a.y() + v.y()) + rs) + 1);
+    const int i0 =
+        std::max(bi0, static_cast<int>(std::min(a.x(), a.x() + v.x()) - rs));
+    const int i1 = std::min(
+        bi1, static_cast<int>(std::max(a.x(), a.x() + v.x()) + rs) + 1);
+    const int j0 =
+        std::max(bj0, static_cast<int>(std::min(a.y(), a.y() + v.y()) - rs));
+    const int j1 = std::min(
+        bj1, static_cast<int>(std::max(a.y(), a.y() + v.y()) + rs) + 1);
     const float ux = v.x() / len, uy = v.y() / len;
     for (int j = j0; j < j1; ++j) {
       float* row = &scratch_[(static_cast<size_t>(j - bj0) * bw) * 4];
@@ -268,7 +276,8 @@ void Canvas::Stroke(const Eigen::Vector2d* points, const float* half_widths,
       }
       for (int i = ja; i < jb; ++i) {
         const float qx = i + 0.5f - a.x();
-        const float t = std::clamp((qx * v.x() + qy * v.y()) * inv_len2, 0.0f, 1.0f);
+        const float t =
+            std::clamp((qx * v.x() + qy * v.y()) * inv_len2, 0.0f, 1.0f);
         const float dx = qx - t * v.x(), dy = qy - t * v.y();
         const float d = std::sqrt(dx * dx + dy * dy);
         const float rr = r[k] + t * (r[k + 1] - r[k]);
@@ -291,7 +300,8 @@ void Canvas::Stroke(const Eigen::Vector2d* points, const float* half_widths,
       const float hs = std::max(half_soft, 0.5f);
       if (cell[0] >= hs) continue;
       const float rr = cell[1], d = cell[0] + rr;
-      const float cov = (std::min(rr, d + hs) - std::max(-rr, d - hs)) / (2 * hs);
+      const float cov =
+          (std::min(rr, d + hs) - std::max(-rr, d - hs)) / (2 * hs);
       if (cov <= 0.0f) continue;
       fn(pixels[i], std::min(cov, 1.0f), cell[2], cell[3], i, j);
     }
@@ -300,9 +310,9 @@ void Canvas::Stroke(const Eigen::Vector2d* points, const float* half_widths,
 
 template <typename Fn>
 void Canvas::Blob(const BlobShape& s, float softness_px, Fn fn) {
-  const double reach = std::max(s.a, s.b) * (1.0 + std::abs(s.h2) +
-                                             std::abs(s.h3)) +
-                       softness_px * texel_;
+  const double reach =
+      std::max(s.a, s.b) * (1.0 + std::abs(s.h2) + std::abs(s.h3)) +
+      softness_px * texel_;
   int i0, j0, i1, j1;
   if (!PixelBox(s.center.x() - reach, s.center.y() - reach,
                 s.center.x() + reach, s.center.y() + reach, &i0, &j0, &i1,
@@ -310,7 +320,8 @@ void Canvas::Blob(const BlobShape& s, float softness_px, Fn fn) {
     return;
   }
   const float ca = std::cos(s.angle), sa = std::sin(s.angle);
-  const float cx = (s.center.x() - x0_) / texel_, cy = (s.center.y() - y0_) / texel_;
+  const float cx = (s.center.x() - x0_) / texel_,
+              cy = (s.center.y() - y0_) / texel_;
   const float a = s.a / texel_, b = s.b / texel_;
   const float c2 = std::cos(2 * s.p2), s2 = std::sin(2 * s.p2);
   const float c3 = std::cos(3 * s.p3), s3 = std::sin(3 * s.p3);

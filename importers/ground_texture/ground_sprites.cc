@@ -61,15 +61,16 @@ void DrawBlade(Canvas* canvas, const Blade& blade,
   const Blade& b = blade;
   canvas->Stroke(points, half, kPoints, 1.0f,
                  [&b](Rgb& pixel, float cov, float t, float s, int, int) {
-                   float shade = b.base_shade +
-                                 (1.0f - b.base_shade) * std::min(1.0f, 2.0f * t);
+                   float shade = b.base_shade + (1.0f - b.base_shade) *
+                                                    std::min(1.0f, 2.0f * t);
                    const float bell = std::max(0.0f, 1.0f - 3.5f * s * s);
-                   shade *= 1.0f + b.midrib * bell * bell +
-                            b.side_light * s - 0.15f * s * s * s * s;
+                   shade *= 1.0f + b.midrib * bell * bell + b.side_light * s -
+                            0.15f * s * s * s * s;
                    if (b.veins > 0.0f) {
                      const float phase = 9.0f * t - 2.5f * std::abs(s);
                      const float v = std::cos(6.2831853f * phase);
-                     shade *= 1.0f - b.veins * std::max(0.0f, v * v * v * v * v);
+                     shade *=
+                         1.0f - b.veins * std::max(0.0f, v * v * v * v * v);
                    }
                    Rgb color = b.color;
                    if (t > 0.85f) {
@@ -81,7 +82,8 @@ void DrawBlade(Canvas* canvas, const Blade& blade,
 
 Rgb Jitter(Rng& rng, const Rgb& color, double brightness_sigma,
            double hue_sigma) {
-  const float gain = static_cast<float>(std::exp(brightness_sigma * rng.Normal()));
+  const float gain =
+      static_cast<float>(std::exp(brightness_sigma * rng.Normal()));
   const float hue = static_cast<float>(hue_sigma * rng.Normal());
   return Rgb(color[0] * gain * (1.0f + hue), color[1] * gain,
              color[2] * gain * std::max(0.0f, 1.0f - 1.5f * hue));

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -31,11 +30,13 @@ int TexelCount(double size_m, double texel_m) {
 // Periodic tiles get the nearest power-of-two texel count: the sampler
 // wraps those with a mask (about 30 % faster than a general modulo).
 int Pow2TexelCount(double size_m, double texel_m) {
-  return 1 << std::clamp(static_cast<int>(std::lround(std::log2(size_m / texel_m))), 4, 14);
+  return 1 << std::clamp(
+             static_cast<int>(std::lround(std::log2(size_m / texel_m))), 4, 14);
 }
 
 double MarshFarPeriod(const GroundTextureOptions& o) {
-  return o.tile_size_m * std::max(1.0, std::round(o.far_tile_size_m / o.tile_size_m));
+  return o.tile_size_m *
+         std::max(1.0, std::round(o.far_tile_size_m / o.tile_size_m));
 }
 
 // Band-limited periodic noise (wavelengths 1-4 m, amplitude ~ 1/k) by an
@@ -105,7 +106,7 @@ GroundTextureOptions GroundTextureOptions::ForScene(GroundScene scene) {
   o.far_texel_size_m = 0.004;
   o.variation = 0.06;
   o.tile_size_m = scene == GroundScene::kMarsh ? 0.6 : 0.5;
-  o.far_tile_size_m = scene == GroundScene::kMarsh ? 1.8 : 2.0;
+  o.far_tile_size_m = scene == GroundScene::kMarsh ? 3.6 : 4.0;
   return o;
 }
 
@@ -115,15 +116,17 @@ size_t GroundTextureOptions::EstimatedBytes() const {
     return static_cast<size_t>(n * n * 3.0 * 4.0 / 3.0);
   };
   size_t bytes = static_cast<size_t>(kModulationSize) * kModulationSize * 2 * 4;
-  if (scene == GroundScene::kLawn) return bytes + square(tile_size_m, texel_size_m);
+  if (scene == GroundScene::kLawn)
+    return bytes + square(tile_size_m, texel_size_m);
   return bytes + square(near_extent_m, texel_size_m) +
          square(far_tile_size_m, far_texel_size_m);
 }
 
 void GroundTextureOptions::Check() const {
   GroundSceneName(scene);  // throws on an invalid enum value
-  DCSLAM_CHECK(Finite(texel_size_m) && texel_size_m >= 1e-5 && texel_size_m <= 0.1,
-               "ground texel_size_m must be in [1e-5, 0.1], got " << texel_size_m);
+  DCSLAM_CHECK(
+      Finite(texel_size_m) && texel_size_m >= 1e-5 && texel_size_m <= 0.1,
+      "ground texel_size_m must be in [1e-5, 0.1], got " << texel_size_m);
   DCSLAM_CHECK(Finite(variation) && variation >= 0.0 && variation <= 0.5,
                "ground variation must be in [0, 0.5], got " << variation);
   DCSLAM_CHECK(num_threads >= 1 && num_threads <= 256,
@@ -183,8 +186,9 @@ GroundTexture GroundTexture::Create(
   spec.seed = Hash(seed, 3);
   spec.veg_seed = Hash(seed, 4);
   using Painter = void (*)(const PaintSpec&, Canvas*);
-  const auto build = [&](const PaintSpec& s, Painter paint, int n, double texel_m,
-                         double origin_m, TextureWrap wrap, double p0, double p1) {
+  const auto build = [&](const PaintSpec& s, Painter paint, int n,
+                         double texel_m, double origin_m, TextureWrap wrap,
+                         double p0, double p1) {
     const double texel_mm = 1000.0 * texel_m, origin_mm = 1000.0 * origin_m;
     std::function<void(double)> part;
     if (progress) part = [&](double f) { progress(p0 + (p1 - p0) * f); };
@@ -192,7 +196,8 @@ GroundTexture GroundTexture::Create(
         n, n, wrap, 256, options.num_threads,
         [&](const cv::Rect& rect, cv::Mat* rgb) {
           Canvas canvas(rgb, origin_mm + rect.x * texel_mm,
-                        origin_mm + rect.y * texel_mm, texel_mm, rect.x, rect.y);
+                        origin_mm + rect.y * texel_mm, texel_mm, rect.x,
+                        rect.y);
           paint(s, &canvas);
         },
         part);
@@ -213,8 +218,9 @@ GroundTexture GroundTexture::Create(
     spec.veg_period_mm = 1000.0 * options.tile_size_m;
     const int n = TexelCount(options.near_extent_m, options.texel_size_m);
     g.near_texel_m_ = options.near_extent_m / n;
-    g.near_ = build(spec, paint, n, g.near_texel_m_, -0.5 * options.near_extent_m,
-                    TextureWrap::kClamp, 0.02, 0.95);
+    g.near_ =
+        build(spec, paint, n, g.near_texel_m_, -0.5 * options.near_extent_m,
+              TextureWrap::kClamp, 0.02, 0.95);
     PaintSpec far = spec;
     far.seed = Hash(seed, 5);  // far content must not repeat the near one
     g.far_period_m_ = marsh ? MarshFarPeriod(options) : options.far_tile_size_m;
@@ -233,29 +239,34 @@ Eigen::Vector3f GroundTexture::Modulation(double x_m, double y_m) const {
   double gx = x_m / modulation_cell_m_, gy = y_m / modulation_cell_m_;
   if (!(std::abs(gx) < 1e15 && std::abs(gy) < 1e15)) gx = gy = 0.0;
   const double fx = mip_detail::FloorFast(gx), fy = mip_detail::FloorFast(gy);
-  const float ax = static_cast<float>(gx - fx), ay = static_cast<float>(gy - fy);
+  const float ax = static_cast<float>(gx - fx),
+              ay = static_cast<float>(gy - fy);
   const int64_t ix = static_cast<int64_t>(fx), iy = static_cast<int64_t>(fy);
-  const int x0 = static_cast<int>(ix & (n - 1)), x1 = static_cast<int>((ix + 1) & (n - 1));
-  const int y0 = static_cast<int>(iy & (n - 1)), y1 = static_cast<int>((iy + 1) & (n - 1));
+  const int x0 = static_cast<int>(ix & (n - 1)),
+            x1 = static_cast<int>((ix + 1) & (n - 1));
+  const int y0 = static_cast<int>(iy & (n - 1)),
+            y1 = static_cast<int>((iy + 1) & (n - 1));
   const float* m = modulation_.data();
-  const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay), w01 = (1 - ax) * ay,
-              w11 = ax * ay;
+  const float w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay),
+              w01 = (1 - ax) * ay, w11 = ax * ay;
   const size_t k00 = 2 * (static_cast<size_t>(y0) * n + x0),
                k10 = 2 * (static_cast<size_t>(y0) * n + x1),
                k01 = 2 * (static_cast<size_t>(y1) * n + x0),
                k11 = 2 * (static_cast<size_t>(y1) * n + x1);
   const float b = w00 * m[k00] + w10 * m[k10] + w01 * m[k01] + w11 * m[k11];
-  const float h = w00 * m[k00 + 1] + w10 * m[k10 + 1] + w01 * m[k01 + 1] +
-                  w11 * m[k11 + 1];
+  const float h =
+      w00 * m[k00 + 1] + w10 * m[k10 + 1] + w01 * m[k01 + 1] + w11 * m[k11 + 1];
   const float v = static_cast<float>(options_.variation);
   return Eigen::Vector3f(1.0f + v * (b + kHueFactor * h), 1.0f + v * b,
                          1.0f + v * (b - kHueFactor * h));
 }
 
-Eigen::Vector3f GroundTexture::Albedo(double x_m, double y_m, double footprint_m,
+Eigen::Vector3f GroundTexture::Albedo(double x_m, double y_m,
+                                      double footprint_m,
                                       const Eigen::Vector2d& major_dir_xy,
                                       double major_footprint_m) const {
-  const auto sample = [&](const MipTexture& tex, double texel_m, double origin_m) {
+  const auto sample = [&](const MipTexture& tex, double texel_m,
+                          double origin_m) {
     const double inv = 1.0 / texel_m;
     const double u = (x_m - origin_m) * inv, v = (y_m - origin_m) * inv;
     if (major_footprint_m > footprint_m) {
@@ -296,7 +307,8 @@ cv::Mat RenderGroundAlbedo(const GroundTexture& ground,
                            int height_px, double m_per_px) {
   DCSLAM_CHECK(width_px > 0 && height_px > 0 && m_per_px > 0,
                "RenderGroundAlbedo: bad size " << width_px << "x" << height_px
-                                               << " at " << m_per_px << " m/px");
+                                               << " at " << m_per_px
+                                               << " m/px");
   cv::Mat image(height_px, width_px, CV_32FC3);
   for (int r = 0; r < height_px; ++r) {
     const double y = center_m.y() + (0.5 * height_px - r - 0.5) * m_per_px;
@@ -320,7 +332,8 @@ cv::Mat AlbedoToSrgb8(const cv::Mat& albedo, double exposure) {
   uint8_t lut[4096];
   for (int k = 0; k < 4096; ++k) {
     const double v = k / 4095.0;
-    const double s = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+    const double s =
+        v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
     lut[k] = static_cast<uint8_t>(std::lround(255.0 * s));
   }
   cv::Mat out(albedo.size(), CV_8UC3);

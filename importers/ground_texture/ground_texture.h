@@ -13,21 +13,22 @@
 //   everywhere; near_extent_m and the far tile are unused.
 // - marsh, random: a unique texture of near_extent_m (8 m) squared at
 //   texel_size_m (1 mm) centred at the origin; outside it a periodic far
-//   tile (far_tile_size_m at far_texel_size_m: 1.8 m / 2 m at 4 mm), blended
-//   over blend_band_m inside the near square's border. In the marsh the
+//   tile (far_tile_size_m at far_texel_size_m: 3.6 m / 4 m at ~4 mm, seen
+//   only by the forward camera), blended over blend_band_m (0.5 m) inside
+//   the near square's border. Near and far use different seeds, so far
+//   features never match near ones. In the marsh the
 //   vegetation repeats with period tile_size_m (0.6 m) while the mud does not.
 // - all: brightness and hue vary slowly (wavelengths 1-4 m) with peak
 //   amplitude `variation`; the pattern repeats only every 128 m.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core.hpp>
 
 #include "importers/ground_texture/mip_texture.h"
 
@@ -56,16 +57,17 @@ struct GroundTextureOptions {
   double near_extent_m = 8.0;
   // marsh, random: periodic texture beyond near_extent_m (marsh: rounded
   // to a whole number of vegetation periods).
-  double far_tile_size_m = 2.0;
+  double far_tile_size_m = 4.0;
   double far_texel_size_m = 0.004;
   double blend_band_m = 0.5;
   // Peak relative amplitude of the slow brightness/hue modulation.
   double variation = 0.05;
   int num_threads = 2;  // generation only; the result does not depend on it
 
-  // Documented defaults: lawn 0.5 mm / 0.5 m tile / variation 0.05;
-  // marsh 1 mm / 0.6 m vegetation / far 1.8 m at 4 mm / variation 0.06;
-  // random 1 mm / far 2 m at 4 mm / variation 0.06; near extent 8 m.
+  // Defaults: lawn 0.5 mm texels, 0.5 m tile, variation 0.05; marsh 1 mm,
+  // 0.6 m vegetation period, far 3.6 m at 4 mm, variation 0.06; random
+  // 1 mm, far 4 m at 4 mm, variation 0.06; near extent 8 m (a 6 m patch
+  // plus 1 m margin), blend band 0.5 m, 2 threads.
   static GroundTextureOptions ForScene(GroundScene scene);
   void Check() const;
   // Bytes the textures will take (to refuse absurd sizes before building).
@@ -74,9 +76,10 @@ struct GroundTextureOptions {
 
 class GroundTexture {
  public:
-  // Generates the textures (seconds; see the budgets in the README of the
-  // simulator). `progress(fraction)` is called serialized, from the
-  // generator threads. Deterministic for a given options.seed.
+  // Generates the textures: ~0.75 s CPU for the lawn, ~5 s (marsh) and
+  // ~2.7 s (random) per core-pair for an 8 m near square at 1 mm, 350 MB.
+  // `progress(fraction)` is called serialized, from the generator
+  // threads. Deterministic for options.seed, whatever num_threads.
   static GroundTexture Create(
       const GroundTextureOptions& options,
       const std::function<void(double fraction)>& progress = {});

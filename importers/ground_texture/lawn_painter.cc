@@ -20,10 +20,9 @@ const Eigen::Vector2d kShadowDir(0.55, -0.8);  // sun from the upper left
 
 // Linear albedos of live grass (deep, mid, yellow-green, bluish), straw,
 // and brownish dry grass.
-const std::array<Rgb, 4> kGreens = {Rgb(0.030f, 0.080f, 0.018f),
-                                    Rgb(0.052f, 0.118f, 0.026f),
-                                    Rgb(0.088f, 0.150f, 0.032f),
-                                    Rgb(0.040f, 0.100f, 0.042f)};
+const std::array<Rgb, 4> kGreens = {
+    Rgb(0.030f, 0.080f, 0.018f), Rgb(0.052f, 0.118f, 0.026f),
+    Rgb(0.088f, 0.150f, 0.032f), Rgb(0.040f, 0.100f, 0.042f)};
 const Rgb kStraw(0.30f, 0.24f, 0.11f);
 const Rgb kDry(0.15f, 0.115f, 0.05f);
 
@@ -101,7 +100,8 @@ void DrawClover(Canvas* canvas, Rng& rng, const Eigen::Vector2d& center) {
     Eigen::Vector2d points[7];
     float half[7];
     BladeOutline(chevron, points, half, 7);
-    for (float& hw : half) hw = std::max(0.0f, hw - 0.45f * static_cast<float>(size) * 0.5f);
+    for (float& hw : half)
+      hw = std::max(0.0f, hw - 0.45f * static_cast<float>(size) * 0.5f);
     canvas->Stroke(points + 3, half + 3, 4, 1.0f,
                    [&](Rgb& pixel, float cov, float, float, int, int) {
                      Over(pixel, chevron.color, 0.5f * cov);
@@ -137,7 +137,8 @@ void DrawRosette(Canvas* canvas, Rng& rng, const Eigen::Vector2d& center) {
 void PaintLawn(const PaintSpec& spec, Canvas* canvas) {
   PaintUnderLayer(spec, canvas);
   const double p = spec.period_mm;
-  const float soft = static_cast<float>(std::max(1.5, 1.2 / canvas->texel_mm()));
+  const float soft =
+      static_cast<float>(std::max(1.5, 1.2 / canvas->texel_mm()));
   for (int layer = 0; layer < kLayers; ++layer) {
     const SpriteField blades(kBladeCellMm, p, kMaxBladeMm + 5.0,
                              Hash(spec.seed, 100 + layer));
@@ -154,8 +155,9 @@ void PaintLawn(const PaintSpec& spec, Canvas* canvas) {
       const SpriteField rosettes(120.0, p, 30.0, Hash(spec.seed, 201));
       ForEachCell(rosettes, *canvas, [&](Rng& rng, double x0, double y0) {
         if (!rng.Chance(0.05)) return;
-        DrawRosette(canvas, rng, {x0 + rng.Uniform(0, rosettes.cell),
-                                  y0 + rng.Uniform(0, rosettes.cell)});
+        DrawRosette(canvas, rng,
+                    {x0 + rng.Uniform(0, rosettes.cell),
+                     y0 + rng.Uniform(0, rosettes.cell)});
       });
       const SpriteField clover(80.0, p, 55.0, Hash(spec.seed, 202));
       ForEachCell(clover, *canvas, [&](Rng& rng, double x0, double y0) {

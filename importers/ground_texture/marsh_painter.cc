@@ -39,8 +39,8 @@ void PaintMud(const PaintSpec& spec, Canvas* c) {
   AddNoise(*c, 160.0, p, spec.seed + 9, 1.0f, algae.data());
   AddNoise(*c, 350.0, p, spec.seed + 10, 1.0f, silt.data());
   std::vector<float> relief(n);
-  const ReliefOctave octaves[] = {{2.5, 0.10f}, {7.0, 0.35f}, {25.0, 1.2f},
-                                  {90.0, 3.0f}};
+  const ReliefOctave octaves[] = {
+      {2.5, 0.10f}, {7.0, 0.35f}, {25.0, 1.2f}, {90.0, 3.0f}};
   ReliefShade(*c, octaves, 4, p, spec.seed + 20, 3.0f, relief.data());
   for (int j = 0; j < h; ++j) {
     Rgb* row = c->Row(j);
@@ -51,7 +51,9 @@ void PaintMud(const PaintSpec& spec, Canvas* c) {
       color = Lerp(color, kWetMud, Smoothstep(0.35f, 0.75f, wet[k]));
       const float g = 0.05f * Grain(spec.seed, *c, i, j);
       // Wet mud is smoother and shinier: less relief contrast.
-      const float r = 1.0f + (relief[k] - 1.0f) * (1.0f - 0.35f * Smoothstep(0.35f, 0.75f, wet[k]));
+      const float r =
+          1.0f + (relief[k] - 1.0f) *
+                     (1.0f - 0.35f * Smoothstep(0.35f, 0.75f, wet[k]));
       row[i] = color * (std::max(0.3f, 1.0f + bright[k] + g) * r);
     }
   }
@@ -61,8 +63,11 @@ void PaintMud(const PaintSpec& spec, Canvas* c) {
 // dark hole.
 void DrawBurrow(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
   const double r = rng.LogUniform(3.0, 9.0);
-  Canvas::BlobShape rim{at, 1.9 * r, 1.9 * r * rng.Uniform(0.8, 1.0),
-                        rng.Angle(), static_cast<float>(rng.Uniform(0, 0.1)),
+  Canvas::BlobShape rim{at,
+                        1.9 * r,
+                        1.9 * r * rng.Uniform(0.8, 1.0),
+                        rng.Angle(),
+                        static_cast<float>(rng.Uniform(0, 0.1)),
                         static_cast<float>(rng.Angle())};
   c->Blob(rim, 3.0f, [](Rgb& px, float cov, float x, float y, int, int) {
     const float rho2 = x * x + y * y;
@@ -72,19 +77,24 @@ void DrawBurrow(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
   for (int k = 0; k < pellets; ++k) {
     const double a = rng.Angle(), d = r * rng.Uniform(1.3, 3.8);
     const double pr = rng.Uniform(0.8, 1.8);
-    const Eigen::Vector2d q = at + d * Eigen::Vector2d(std::cos(a), std::sin(a));
+    const Eigen::Vector2d q =
+        at + d * Eigen::Vector2d(std::cos(a), std::sin(a));
     const float tone = static_cast<float>(rng.Uniform(1.15, 1.6));
     Canvas::BlobShape shadow{q + 0.5 * pr * kShadowDir, pr * 1.2, pr * 1.2};
     c->Blob(shadow, 2.0f, [](Rgb& px, float cov, float, float, int, int) {
       Darken(px, 0.35f * cov);
     });
     Canvas::BlobShape pellet{q, pr, pr * rng.Uniform(0.7, 1.0), rng.Angle()};
-    c->Blob(pellet, 1.0f, [tone](Rgb& px, float cov, float x, float y, int, int) {
-      const float shade = 1.0f + 0.25f * (-x + y) * 0.7f;
-      Over(px, kSilt * (tone * 0.8f * shade), cov);
-    });
+    c->Blob(pellet, 1.0f,
+            [tone](Rgb& px, float cov, float x, float y, int, int) {
+              const float shade = 1.0f + 0.25f * (-x + y) * 0.7f;
+              Over(px, kSilt * (tone * 0.8f * shade), cov);
+            });
   }
-  Canvas::BlobShape hole{at, r, r * rng.Uniform(0.7, 0.95), rng.Angle(),
+  Canvas::BlobShape hole{at,
+                         r,
+                         r * rng.Uniform(0.7, 0.95),
+                         rng.Angle(),
                          static_cast<float>(rng.Uniform(0, 0.12)),
                          static_cast<float>(rng.Angle())};
   c->Blob(hole, 1.5f, [](Rgb& px, float cov, float x, float y, int, int) {
@@ -103,8 +113,8 @@ void DrawShell(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
   c->Blob(shadow, 4.0f, [](Rgb& px, float cov, float, float, int, int) {
     Darken(px, 0.5f * cov);
   });
-  Canvas::BlobShape shell{at, len, len * rng.Uniform(0.55, 0.68), angle, 0.0f,
-                          0.0f, 0.08f, 0.0f};
+  Canvas::BlobShape shell{
+      at, len, len * rng.Uniform(0.55, 0.68), angle, 0.0f, 0.0f, 0.08f, 0.0f};
   c->Blob(shell, 1.0f, [&](Rgb& px, float cov, float x, float y, int, int) {
     const float rho2 = std::min(1.0f, x * x + y * y);
     float shade = 0.6f + 0.4f * std::sqrt(1.0f - rho2);
@@ -129,23 +139,27 @@ void DrawTrack(Canvas* c, Rng& rng, const Eigen::Vector2d& start) {
     const Eigen::Vector2d dir(std::cos(heading), std::sin(heading));
     const Eigen::Vector2d foot = at + side * Eigen::Vector2d(-dir.y(), dir.x());
     for (int t = 0; t < 4; ++t) {
-      const double a = t < 3 ? heading + (t - 1) * 0.7 + 0.1 * rng.Normal()
-                             : heading + M_PI;
+      const double a =
+          t < 3 ? heading + (t - 1) * 0.7 + 0.1 * rng.Normal() : heading + M_PI;
       const double len = t < 3 ? toe : 0.35 * toe;
       const Eigen::Vector2d d(std::cos(a), std::sin(a));
-      const Eigen::Vector2d pts[3] = {foot, foot + 0.5 * len * d, foot + len * d};
+      const Eigen::Vector2d pts[3] = {foot, foot + 0.5 * len * d,
+                                      foot + len * d};
       const float half[3] = {1.2f, 1.0f, 0.4f};
       // Lit far wall and shaded near wall of the groove.
       Eigen::Vector2d lit[3];
       for (int q = 0; q < 3; ++q) lit[q] = pts[q] + Eigen::Vector2d(0.5, -0.7);
-      c->Stroke(lit, half, 3, 2.0f, [](Rgb& px, float cov, float, float, int, int) {
-        px *= 1.0f + 0.35f * cov;
-      });
-      c->Stroke(pts, half, 3, 1.5f, [](Rgb& px, float cov, float, float, int, int) {
-        Darken(px, 0.45f * cov);
-      });
+      c->Stroke(lit, half, 3, 2.0f,
+                [](Rgb& px, float cov, float, float, int, int) {
+                  px *= 1.0f + 0.35f * cov;
+                });
+      c->Stroke(pts, half, 3, 1.5f,
+                [](Rgb& px, float cov, float, float, int, int) {
+                  Darken(px, 0.45f * cov);
+                });
     }
-    at += rng.Uniform(1.8, 2.4) * toe * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+    at += rng.Uniform(1.8, 2.4) * toe *
+          Eigen::Vector2d(std::cos(heading), std::sin(heading));
   }
 }
 
@@ -157,9 +171,10 @@ void DrawWrack(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
   stem.width = rng.Uniform(1.5, 4.5);
   stem.bend = 0.2 * rng.Normal();
   stem.profile = 1;
-  stem.color = Jitter(rng, rng.Chance(0.6) ? Rgb(0.26f, 0.21f, 0.12f)
-                                           : Rgb(0.11f, 0.09f, 0.065f),
-                      0.15, 0.05);
+  stem.color = Jitter(
+      rng,
+      rng.Chance(0.6) ? Rgb(0.26f, 0.21f, 0.12f) : Rgb(0.11f, 0.09f, 0.065f),
+      0.15, 0.05);
   stem.tip_color = stem.color * 0.8f;
   stem.base_shade = 0.9f;
   stem.midrib = 0.2f;
@@ -181,7 +196,7 @@ const std::array<Rgb, 5> kLeafColors = {
     Rgb(0.14f, 0.11f, 0.065f)};
 
 void DrawTussock(Canvas* c, Rng& rng, const Eigen::Vector2d& at, double texel) {
-  const int leaves = 3 + rng.Int(5);
+  const int leaves = 3 + rng.Int(4);
   const int base_color = rng.Int(3);
   const double rot = rng.Angle();
   const float soft = static_cast<float>(std::max(2.0, 5.0 / texel));
@@ -196,8 +211,8 @@ void DrawTussock(Canvas* c, Rng& rng, const Eigen::Vector2d& at, double texel) {
     const bool dead = rng.Chance(leaf.length > 120 ? 0.45 : 0.2);
     const int color = dead ? 3 + rng.Int(2) : base_color;
     leaf.color = Jitter(rng, kLeafColors[color], 0.12, 0.05);
-    leaf.tip_color = dead ? leaf.color * 0.85f
-                          : Lerp(leaf.color, kLeafColors[3], 0.5f);
+    leaf.tip_color =
+        dead ? leaf.color * 0.85f : Lerp(leaf.color, kLeafColors[3], 0.5f);
     leaf.base_shade = 0.6f;
     leaf.midrib = static_cast<float>(rng.Uniform(0.1, 0.3));
     leaf.side_light = static_cast<float>(rng.Uniform(-0.2, 0.2));
@@ -223,22 +238,24 @@ void PaintMarsh(const PaintSpec& spec, Canvas* c) {
     ForEachCell(grains, *c, [&](Rng& rng, double x0, double y0) {
       const int n = rng.Poisson(9.0);
       for (int k = 0; k < n; ++k) {
-        const Eigen::Vector2d q(x0 + rng.Uniform(0, 20), y0 + rng.Uniform(0, 20));
+        const Eigen::Vector2d q(x0 + rng.Uniform(0, 20),
+                                y0 + rng.Uniform(0, 20));
         const double r = rng.Uniform(0.5, 1.3);
-        const float tone = static_cast<float>(rng.Chance(0.5) ? rng.Uniform(1.2, 1.6)
-                                                              : rng.Uniform(0.5, 0.8));
+        const float tone = static_cast<float>(
+            rng.Chance(0.5) ? rng.Uniform(1.2, 1.6) : rng.Uniform(0.5, 0.8));
         Canvas::BlobShape grain{q, r, r * rng.Uniform(0.6, 1.0), rng.Angle()};
-        c->Blob(grain, 1.0f, [tone](Rgb& px, float cov, float, float, int, int) {
-          px *= 1.0f + (tone - 1.0f) * cov;
-        });
+        c->Blob(grain, 1.0f,
+                [tone](Rgb& px, float cov, float, float, int, int) {
+                  px *= 1.0f + (tone - 1.0f) * cov;
+                });
       }
     });
   }
   const SpriteField burrows(120.0, p, 45.0, Hash(spec.seed, 301));
   ForEachCell(burrows, *c, [&](Rng& rng, double x0, double y0) {
     const Eigen::Vector2d center(x0 + 60.0, y0 + 60.0);
-    const float density = 0.5f + NoiseAt(center.x(), center.y(), 600.0, p,
-                                         spec.seed + 40);
+    const float density =
+        0.5f + NoiseAt(center.x(), center.y(), 600.0, p, spec.seed + 40);
     const int n = rng.Poisson(std::max(0.0f, 0.9f * density));
     for (int k = 0; k < n; ++k) {
       DrawBurrow(c, rng, {x0 + rng.Uniform(0, 120), y0 + rng.Uniform(0, 120)});
@@ -265,7 +282,7 @@ void PaintMarsh(const PaintSpec& spec, Canvas* c) {
   const SpriteField stems(60.0, spec.veg_period_mm, 230.0,
                           Hash(spec.veg_seed, 303));
   ForEachCell(stems, *c, [&](Rng& rng, double x0, double y0) {
-    const int n = rng.Poisson(3.0);
+    const int n = rng.Poisson(2.6);
     for (int k = 0; k < n; ++k) {
       const Eigen::Vector2d at(x0 + rng.Uniform(0, stems.cell),
                                y0 + rng.Uniform(0, stems.cell));

@@ -9,10 +9,9 @@
 // levels with a mask, kGeneralMode wraps any size with a float modulo.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <cstring>
-
-#include <Eigen/Core>
 
 #include "importers/ground_texture/mip_texture.h"
 
@@ -104,23 +103,28 @@ inline void Blend4(const uint8_t* t00, const uint8_t* t10, const uint8_t* t01,
   hi = _mm_mullo_epi16(hi, hi);
   __m128 sum = _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpacklo_epi16(lo, zero)),
                           _mm_set1_ps(w00));
-  sum = _mm_add_ps(sum, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpackhi_epi16(lo, zero)),
-                                   _mm_set1_ps(w10)));
-  sum = _mm_add_ps(sum, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpacklo_epi16(hi, zero)),
-                                   _mm_set1_ps(w01)));
-  sum = _mm_add_ps(sum, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpackhi_epi16(hi, zero)),
-                                   _mm_set1_ps(w11)));
+  sum =
+      _mm_add_ps(sum, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpackhi_epi16(lo, zero)),
+                                 _mm_set1_ps(w10)));
+  sum =
+      _mm_add_ps(sum, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpacklo_epi16(hi, zero)),
+                                 _mm_set1_ps(w01)));
+  sum =
+      _mm_add_ps(sum, _mm_mul_ps(_mm_cvtepi32_ps(_mm_unpackhi_epi16(hi, zero)),
+                                 _mm_set1_ps(w11)));
   *acc = _mm_add_ps(*acc, sum);
 }
 
 // [a0, a1, b0, b1]
 inline __m128 Pair(const float* a, const float* b) {
-  const __m128 lo = _mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(a));
+  const __m128 lo =
+      _mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(a));
   return _mm_loadh_pi(lo, reinterpret_cast<const __m64*>(b));
 }
 inline __m128i PairI(const int32_t* a, const int32_t* b) {
-  return _mm_unpacklo_epi64(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(a)),
-                            _mm_loadl_epi64(reinterpret_cast<const __m128i*>(b)));
+  return _mm_unpacklo_epi64(
+      _mm_loadl_epi64(reinterpret_cast<const __m128i*>(a)),
+      _mm_loadl_epi64(reinterpret_cast<const __m128i*>(b)));
 }
 inline __m128 FloorPs(__m128 x) {  // for |x| < 2^31
   const __m128 t = _mm_cvtepi32_ps(_mm_cvttps_epi32(x));
@@ -133,9 +137,9 @@ template <int kMode>
 inline void Tap(const LevelPair& p, float u, float v, float weight, Acc* acc) {
   const Level& a = *p.a;
   const Level& b = *p.b;
-  const __m128 x = _mm_sub_ps(
-      _mm_mul_ps(_mm_setr_ps(u, v, u, v), Pair(a.fscale, b.fscale)),
-      _mm_set1_ps(0.5f));
+  const __m128 x =
+      _mm_sub_ps(_mm_mul_ps(_mm_setr_ps(u, v, u, v), Pair(a.fscale, b.fscale)),
+                 _mm_set1_ps(0.5f));
   __m128i i0, i1;
   __m128 frac;
   if (kMode == kGeneralMode) {
@@ -161,9 +165,9 @@ inline void Tap(const LevelPair& p, float u, float v, float weight, Acc* acc) {
     }
     const __m128i fixed = _mm_cvtps_epi32(_mm_mul_ps(xc, _mm_set1_ps(256.0f)));
     const __m128i fl = _mm_srai_epi32(fixed, 8);  // floor, also below 0
-    frac = _mm_mul_ps(
-        _mm_cvtepi32_ps(_mm_and_si128(fixed, _mm_set1_epi32(255))),
-        _mm_set1_ps(1.0f / 256.0f));
+    frac =
+        _mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(fixed, _mm_set1_epi32(255))),
+                   _mm_set1_ps(1.0f / 256.0f));
     const __m128i next = _mm_add_epi32(fl, _mm_set1_epi32(1));
     if (kMode == kClampMode) {
       i0 = fl;
@@ -203,7 +207,8 @@ inline void Axis4(__m128 x, const Level& level, int axis, __m128i* i0,
     const __m128 fl = FloorPs(x);
     *frac = _mm_sub_ps(x, fl);
     __m128 f0 = _mm_sub_ps(
-        fl, _mm_mul_ps(FloorPs(_mm_mul_ps(fl, _mm_set1_ps(level.finv[axis]))), n));
+        fl,
+        _mm_mul_ps(FloorPs(_mm_mul_ps(fl, _mm_set1_ps(level.finv[axis]))), n));
     f0 = _mm_sub_ps(f0, _mm_and_ps(_mm_cmpge_ps(f0, n), n));
     f0 = _mm_add_ps(f0, _mm_and_ps(_mm_cmplt_ps(f0, _mm_setzero_ps()), n));
     __m128 f1 = _mm_add_ps(f0, _mm_set1_ps(1.0f));
@@ -213,7 +218,8 @@ inline void Axis4(__m128 x, const Level& level, int axis, __m128i* i0,
     return;
   }
   if (kMode == kClampMode) {
-    x = _mm_min_ps(_mm_max_ps(x, _mm_setzero_ps()), _mm_set1_ps(level.fmax[axis]));
+    x = _mm_min_ps(_mm_max_ps(x, _mm_setzero_ps()),
+                   _mm_set1_ps(level.fmax[axis]));
   } else {
     x = _mm_max_ps(_mm_min_ps(x, _mm_set1_ps(4e6f)), _mm_set1_ps(-4e6f));
   }
@@ -266,8 +272,8 @@ inline void Taps4(const LevelPair& p, const float* u, const float* v, int n,
     for (int k = 0; k < n; ++k) {
       const uint8_t* r0 = base + iy0[k] * stride;
       const uint8_t* r1 = base + iy1[k] * stride;
-      Blend4(r0 + ix0[k] * 4, r0 + ix1[k] * 4, r1 + ix0[k] * 4,
-             r1 + ix1[k] * 4, w00[k], w10[k], w01[k], w11[k], acc);
+      Blend4(r0 + ix0[k] * 4, r0 + ix1[k] * 4, r1 + ix0[k] * 4, r1 + ix1[k] * 4,
+             w00[k], w10[k], w01[k], w11[k], acc);
     }
   };
   level_taps(*p.a, weight * p.wa);
@@ -309,8 +315,9 @@ inline void Tap(const LevelPair& p, float u, float v, float weight, Acc* acc) {
     Axis(v * level.fscale[1] - 0.5f, level.height, kMode, &y0, &y1, &ay);
     const uint8_t* base = level.texels.data();
     const size_t stride = static_cast<size_t>(level.width) * 4;
-    const uint8_t* t[4] = {base + y0 * stride + x0 * 4, base + y0 * stride + x1 * 4,
-                           base + y1 * stride + x0 * 4, base + y1 * stride + x1 * 4};
+    const uint8_t* t[4] = {
+        base + y0 * stride + x0 * 4, base + y0 * stride + x1 * 4,
+        base + y1 * stride + x0 * 4, base + y1 * stride + x1 * 4};
     const float wt[4] = {(1 - ax) * (1 - ay), ax * (1 - ay), (1 - ax) * ay,
                          ax * ay};
     for (int c = 0; c < 3; ++c) {

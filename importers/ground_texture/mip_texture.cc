@@ -56,7 +56,8 @@ void ParallelRanges(int n, int num_threads, Fn fn) {
   std::vector<std::exception_ptr> errors(num_threads);
   std::vector<std::thread> threads;
   for (int t = 0; t < num_threads; ++t) {
-    const int begin = static_cast<int>(static_cast<int64_t>(n) * t / num_threads);
+    const int begin =
+        static_cast<int>(static_cast<int64_t>(n) * t / num_threads);
     const int end =
         static_cast<int>(static_cast<int64_t>(n) * (t + 1) / num_threads);
     threads.emplace_back([&fn, &errors, t, begin, end] {
@@ -129,7 +130,8 @@ MipTexture MipTexture::FromTiles(int width, int height, TextureWrap wrap,
         uint8_t* dst =
             &level0.texels[(static_cast<size_t>(y0 + y) * width + x0) * 4];
         for (int i = 0; i < rect.width; ++i) {
-          for (int c = 0; c < 3; ++c) dst[4 * i + c] = EncodeAlbedo(src[3 * i + c]);
+          for (int c = 0; c < 3; ++c)
+            dst[4 * i + c] = EncodeAlbedo(src[3 * i + c]);
         }
       }
       if (progress) {
@@ -158,15 +160,17 @@ MipTexture::Level MipTexture::Downsample(const Level& src, int num_threads) {
     for (int j = begin; j < end; ++j) {
       std::fill(acc.begin(), acc.end(), 0.0f);
       for (const BoxTap& ty : wy[j]) {
-        const uint8_t* s = &src.texels[static_cast<size_t>(ty.index) *
-                                       src.width * 4];
+        const uint8_t* s =
+            &src.texels[static_cast<size_t>(ty.index) * src.width * 4];
         for (int i = 0; i < src.width; ++i) {
-          for (int c = 0; c < 3; ++c) row[3 * i + c] = DecodeAlbedo(s[4 * i + c]);
+          for (int c = 0; c < 3; ++c)
+            row[3 * i + c] = DecodeAlbedo(s[4 * i + c]);
         }
         for (int i = 0; i < dst.width; ++i) {
           for (const BoxTap& tx : wx[i]) {
             const float w = tx.weight * ty.weight;
-            for (int c = 0; c < 3; ++c) acc[i * 3 + c] += w * row[tx.index * 3 + c];
+            for (int c = 0; c < 3; ++c)
+              acc[i * 3 + c] += w * row[tx.index * 3 + c];
           }
         }
       }
@@ -206,12 +210,13 @@ Eigen::Vector3f MipTexture::Sample(double u, double v,
                                    double footprint_texels) const {
   if (levels_.empty()) return Eigen::Vector3f::Zero();
   const float lod =
-      footprint_texels > 1.0 ? FastLog2(static_cast<float>(std::min(footprint_texels, 1e30))) : 0.0f;
+      footprint_texels > 1.0
+          ? FastLog2(static_cast<float>(std::min(footprint_texels, 1e30)))
+          : 0.0f;
   return SampleTaps(u, v, lod, 1, 0.0, 0.0);
 }
 
-Eigen::Vector3f MipTexture::SampleAniso(double u, double v,
-                                        double minor_texels,
+Eigen::Vector3f MipTexture::SampleAniso(double u, double v, double minor_texels,
                                         const Eigen::Vector2d& major_dir,
                                         double major_texels) const {
   const double norm = major_dir.norm();
@@ -227,7 +232,9 @@ Eigen::Vector3f MipTexture::SampleAniso(double u, double v,
   if (levels_.empty()) return Eigen::Vector3f::Zero();
   const double tap_footprint = std::max(minor, major_texels / n);
   const float lod =
-      tap_footprint > 1.0 ? FastLog2(static_cast<float>(std::min(tap_footprint, 1e30))) : 0.0f;
+      tap_footprint > 1.0
+          ? FastLog2(static_cast<float>(std::min(tap_footprint, 1e30)))
+          : 0.0f;
   const double step = major_texels / n;
   return SampleTaps(u, v, lod, n, major_dir.x() / norm * step,
                     major_dir.y() / norm * step);
@@ -273,7 +280,8 @@ Eigen::Vector3f MipTexture::SampleTaps(double u, double v, float lod, int n,
       mip_detail::Taps4<mip_detail::kPow2Mode>(pair, tu, tv, n, weight, &acc);
       break;
     default:
-      mip_detail::Taps4<mip_detail::kGeneralMode>(pair, tu, tv, n, weight, &acc);
+      mip_detail::Taps4<mip_detail::kGeneralMode>(pair, tu, tv, n, weight,
+                                                  &acc);
       break;
   }
   return AccResult(acc);

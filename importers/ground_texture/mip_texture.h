@@ -26,13 +26,12 @@
 //   border at every level, kClamp clamps them to the edge.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
-#include <vector>
-
-#include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace dcslam {
 
@@ -72,10 +71,10 @@ class MipTexture {
   // tile_size x tile_size texels), then the pyramid. The result does not
   // depend on the thread count as long as `render` depends only on its rect.
   // `progress(fraction)` is called serialized, from the worker threads.
-  static MipTexture FromTiles(
-      int width, int height, TextureWrap wrap, int tile_size, int num_threads,
-      const TileRenderer& render,
-      const std::function<void(double)>& progress = {});
+  static MipTexture FromTiles(int width, int height, TextureWrap wrap,
+                              int tile_size, int num_threads,
+                              const TileRenderer& render,
+                              const std::function<void(double)>& progress = {});
 
   // Trilinear sample; the level is log2(footprint_texels) (footprint = the
   // pixel's size on the texture in level-0 texels; <= 1 means level 0).

@@ -21,23 +21,23 @@ struct Rock {
   float banding;  // layered contrast
 };
 const std::array<Rock, 9> kRocks = {{
-    {Rgb(0.22f, 0.21f, 0.20f), 0.45f, 0.0f},   // granite
+    {Rgb(0.22f, 0.21f, 0.20f), 0.45f, 0.0f},     // granite
     {Rgb(0.060f, 0.060f, 0.065f), 0.15f, 0.0f},  // basalt
-    {Rgb(0.30f, 0.22f, 0.14f), 0.12f, 0.25f},  // sandstone
-    {Rgb(0.55f, 0.53f, 0.50f), 0.08f, 0.1f},   // quartz
-    {Rgb(0.38f, 0.36f, 0.31f), 0.1f, 0.15f},   // limestone
-    {Rgb(0.30f, 0.12f, 0.07f), 0.15f, 0.0f},   // brick
-    {Rgb(0.16f, 0.11f, 0.07f), 0.1f, 0.3f},    // chert
-    {Rgb(0.12f, 0.13f, 0.10f), 0.25f, 0.2f},   // greenstone
-    {Rgb(0.42f, 0.30f, 0.20f), 0.2f, 0.0f},    // pink granite
+    {Rgb(0.30f, 0.22f, 0.14f), 0.12f, 0.25f},    // sandstone
+    {Rgb(0.55f, 0.53f, 0.50f), 0.08f, 0.1f},     // quartz
+    {Rgb(0.38f, 0.36f, 0.31f), 0.1f, 0.15f},     // limestone
+    {Rgb(0.30f, 0.12f, 0.07f), 0.15f, 0.0f},     // brick
+    {Rgb(0.16f, 0.11f, 0.07f), 0.1f, 0.3f},      // chert
+    {Rgb(0.12f, 0.13f, 0.10f), 0.25f, 0.2f},     // greenstone
+    {Rgb(0.42f, 0.30f, 0.20f), 0.2f, 0.0f},      // pink granite
 }};
 
 // Fallen leaves: mostly browns, some still yellow, orange, red or green.
 const std::array<Rgb, 8> kLeafColors = {
-    Rgb(0.07f, 0.10f, 0.035f), Rgb(0.26f, 0.20f, 0.06f),
-    Rgb(0.28f, 0.13f, 0.04f),  Rgb(0.15f, 0.085f, 0.045f),
+    Rgb(0.07f, 0.10f, 0.035f),  Rgb(0.26f, 0.20f, 0.06f),
+    Rgb(0.28f, 0.13f, 0.04f),   Rgb(0.15f, 0.085f, 0.045f),
     Rgb(0.07f, 0.042f, 0.025f), Rgb(0.19f, 0.07f, 0.04f),
-    Rgb(0.11f, 0.07f, 0.04f),  Rgb(0.20f, 0.15f, 0.09f)};
+    Rgb(0.11f, 0.07f, 0.04f),   Rgb(0.20f, 0.15f, 0.09f)};
 
 void PaintSoil(const PaintSpec& spec, Canvas* c) {
   const int w = c->width(), h = c->height();
@@ -52,8 +52,8 @@ void PaintSoil(const PaintSpec& spec, Canvas* c) {
   AddNoise(*c, 80.0, p, spec.seed + 6, 0.4f, moist.data());
   AddNoise(*c, 450.0, p, spec.seed + 7, 1.0f, sand.data());
   std::vector<float> relief(n);
-  const ReliefOctave octaves[] = {{2.0, 0.12f}, {6.0, 0.45f}, {18.0, 1.3f},
-                                  {70.0, 3.0f}};
+  const ReliefOctave octaves[] = {
+      {2.0, 0.12f}, {6.0, 0.45f}, {18.0, 1.3f}, {70.0, 3.0f}};
   ReliefShade(*c, octaves, 4, p, spec.seed + 20, 2.3f, relief.data());
   for (int j = 0; j < h; ++j) {
     Rgb* row = c->Row(j);
@@ -74,18 +74,26 @@ void DrawStone(Canvas* c, Rng& rng, const Eigen::Vector2d& at, double r) {
   // Dust and soil stains pull stones towards the soil colour.
   const Rgb color = Lerp(Jitter(rng, rock.color, 0.2, 0.08), kSoil,
                          static_cast<float>(rng.Uniform(0.1, 0.45)));
-  const float band_amp = rock.banding * static_cast<float>(rng.Uniform(0.2, 1.0));
+  const float band_amp =
+      rock.banding * static_cast<float>(rng.Uniform(0.2, 1.0));
   const double aspect = rng.Uniform(0.55, 1.0), angle = rng.Angle();
   const float h2 = static_cast<float>(rng.Uniform(0.0, 0.15));
   const float h3 = static_cast<float>(rng.Uniform(0.0, 0.08));
-  const float p2 = static_cast<float>(rng.Angle()), p3 = static_cast<float>(rng.Angle());
+  const float p2 = static_cast<float>(rng.Angle()),
+              p3 = static_cast<float>(rng.Angle());
   const float band_angle = static_cast<float>(rng.Angle());
   const float band_freq = static_cast<float>(rng.Uniform(3.0, 8.0));
   const float band_phase = static_cast<float>(rng.Angle());
   const uint64_t speckle_seed = rng.Next();
   const float texel = static_cast<float>(c->texel_mm());
-  Canvas::BlobShape shadow{at + 0.25 * r * kShadowDir, r * 1.1, r * aspect * 1.1,
-                           angle, h2, p2, h3, p3};
+  Canvas::BlobShape shadow{at + 0.25 * r * kShadowDir,
+                           r * 1.1,
+                           r * aspect * 1.1,
+                           angle,
+                           h2,
+                           p2,
+                           h3,
+                           p3};
   c->Blob(shadow, std::max(2.0f, static_cast<float>(0.3 * r) / texel),
           [](Rgb& px, float cov, float, float, int, int) {
             Darken(px, 0.55f * cov);
@@ -97,13 +105,18 @@ void DrawStone(Canvas* c, Rng& rng, const Eigen::Vector2d& at, double r) {
     const float nz = std::sqrt(1.0f - rho2);
     // Baked ambient occlusion and a soft key from the upper left: stones
     // read as rounded even under the renderer's flat terrain shading.
-    float shade = (0.65f + 0.35f * nz) *
-                  (0.8f + 0.35f * std::max(0.0f, -0.45f * x + 0.55f * y + 0.7f * nz));
+    float shade =
+        (0.65f + 0.35f * nz) *
+        (0.8f + 0.35f * std::max(0.0f, -0.45f * x + 0.55f * y + 0.7f * nz));
     const float along = cb * x + sb * y, across = -sb * x + cb * y;
-    shade *= 1.0f + band_amp * std::sin(band_freq * along + 1.5f * std::sin(2.5f * across) + band_phase);
+    shade *=
+        1.0f + band_amp * std::sin(band_freq * along +
+                                   1.5f * std::sin(2.5f * across) + band_phase);
     // Soil clinging to the lower rim.
-    shade *= 1.0f - 0.35f * Smoothstep(0.6f, 1.0f, rho2) * std::max(0.0f, x - y);
-    const float h = HashSigned(Hash(speckle_seed, c->GlobalI(i), c->GlobalJ(j)));
+    shade *=
+        1.0f - 0.35f * Smoothstep(0.6f, 1.0f, rho2) * std::max(0.0f, x - y);
+    const float h =
+        HashSigned(Hash(speckle_seed, c->GlobalI(i), c->GlobalJ(j)));
     shade *= 1.0f + rock.speckle * h * std::abs(h);
     Over(px, color * shade, cov);
   });
@@ -117,8 +130,9 @@ void DrawLeaf(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
   leaf.width = leaf.length * rng.Uniform(0.3, 0.65);
   leaf.bend = 0.3 * rng.Normal();
   leaf.profile = 2;
-  leaf.color = Jitter(rng, kLeafColors[rng.Int(static_cast<int>(kLeafColors.size()))],
-                      0.2, 0.1);
+  leaf.color =
+      Jitter(rng, kLeafColors[rng.Int(static_cast<int>(kLeafColors.size()))],
+             0.2, 0.1);
   leaf.tip_color = leaf.color * static_cast<float>(rng.Uniform(0.6, 1.1));
   leaf.base_shade = 0.85f;
   leaf.midrib = static_cast<float>(rng.Uniform(0.2, 0.5));
@@ -143,9 +157,10 @@ void DrawTwig(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
   twig.width = rng.Uniform(1.5, 4.5);
   twig.bend = 0.4 * rng.Normal();
   twig.profile = 1;
-  twig.color = Jitter(rng, rng.Chance(0.5) ? Rgb(0.10f, 0.065f, 0.04f)
-                                           : Rgb(0.17f, 0.15f, 0.12f),
-                      0.2, 0.05);
+  twig.color = Jitter(
+      rng,
+      rng.Chance(0.5) ? Rgb(0.10f, 0.065f, 0.04f) : Rgb(0.17f, 0.15f, 0.12f),
+      0.2, 0.05);
   twig.tip_color = twig.color * 1.3f;
   twig.base_shade = 0.9f;
   twig.midrib = 0.35f;
@@ -154,9 +169,11 @@ void DrawTwig(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
   DrawBlade(c, twig, kShadowDir * (0.6 * twig.width), 0.5f, soft);
   if (rng.Chance(0.5)) {
     Blade branch = twig;
-    branch.base = at + twig.length * rng.Uniform(0.3, 0.7) *
-                           Eigen::Vector2d(std::cos(twig.angle), std::sin(twig.angle));
-    branch.angle = twig.angle + (rng.Chance(0.5) ? 1 : -1) * rng.Uniform(0.4, 0.9);
+    branch.base =
+        at + twig.length * rng.Uniform(0.3, 0.7) *
+                 Eigen::Vector2d(std::cos(twig.angle), std::sin(twig.angle));
+    branch.angle =
+        twig.angle + (rng.Chance(0.5) ? 1 : -1) * rng.Uniform(0.4, 0.9);
     branch.length = twig.length * rng.Uniform(0.2, 0.45);
     branch.width = twig.width * 0.6;
     DrawBlade(c, branch, kShadowDir * (0.6 * branch.width), 0.5f, soft);
@@ -173,14 +190,17 @@ void PaintRandom(const PaintSpec& spec, Canvas* c) {
     ForEachCell(specks, *c, [&](Rng& rng, double x0, double y0) {
       const int n = rng.Poisson(6.0);
       for (int k = 0; k < n; ++k) {
-        const Eigen::Vector2d q(x0 + rng.Uniform(0, 20), y0 + rng.Uniform(0, 20));
+        const Eigen::Vector2d q(x0 + rng.Uniform(0, 20),
+                                y0 + rng.Uniform(0, 20));
         const double r = rng.Uniform(0.5, 1.4);
-        const Rgb color = Lerp(kSoil, Jitter(rng, kRocks[rng.Int(9)].color, 0.3, 0.1),
-                               static_cast<float>(rng.Uniform(0.3, 0.8)));
+        const Rgb color =
+            Lerp(kSoil, Jitter(rng, kRocks[rng.Int(9)].color, 0.3, 0.1),
+                 static_cast<float>(rng.Uniform(0.3, 0.8)));
         Canvas::BlobShape grain{q, r, r * rng.Uniform(0.6, 1.0), rng.Angle()};
-        c->Blob(grain, 1.0f, [&](Rgb& px, float cov, float x, float y, int, int) {
-          Over(px, color * (1.0f + 0.3f * (y - x)), 0.8f * cov);
-        });
+        c->Blob(grain, 1.0f,
+                [&](Rgb& px, float cov, float x, float y, int, int) {
+                  Over(px, color * (1.0f + 0.3f * (y - x)), 0.8f * cov);
+                });
       }
     });
   }
