@@ -1,32 +1,50 @@
 #!/usr/bin/env bash
 # The README's main job on the embedded default. The full dual-camera
 # pipeline is being built stage by stage (see docs/status.md); this runs the
-# furthest stage that works today, end to end against stock COLMAP:
-#   1. dcslam writes a synthetic survey as a COLMAP database + true model,
-#   2. stock `colmap mapper` reconstructs from that database,
-#   3. dcslam compares the result with the truth and reports JSON.
+# furthest stages that work today, end to end:
+#   1. dcslam simulates a tiny dual-camera lawn survey (stereo localization +
+#      downward documentation camera, AprilTag GCPs, exact ground truth),
+#   2. dcslam validates it as a dataset,
+#   3. stock COLMAP (CPU SIFT, sequential matching, mapper) reconstructs the
+#      documentation images and is scored against the truth,
+#   4. COLMAP interop: a synthetic survey written by dcslam as a COLMAP
+#      database is reconstructed by `colmap mapper` and compared.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
 BUILD_DIR="${DCSLAM_BUILD_DIR:-build}"
 WS="${1:-workspace/main_job}"
+DATASET="${2:-workspace/tiny_lawn}"
 DCSLAM="$BUILD_DIR/dcslam"
+mkdir -p "$WS/reports"
 
-mkdir -p "$WS"
-"$DCSLAM" synthetic_database --workspace_path "$WS" --overwrite 1 \
-  --Synthetic.keypoint_noise_px 0.5
-mkdir -p "$WS/sparse" "$WS/images"
-rm -rf "$WS/sparse/"*
-# The camera is calibrated (prior focal length): keep intrinsics fixed, as
-# refining them on a near-planar downward survey trades focal length
+# 1. Render once; a finished survey is reused (rendering is deterministic).
+if [ ! -f "$DATASET/groundtruth/truth.yaml" ]; then
+  "$DCSLAM" simulate_survey --output_path "$DATASET" --preset tiny \
+    --scene lawn --seed 1 --overwrite 1
+fi
+# 2.
+"$DCSLAM" dataset_validator --dataset_path "$DATASET" --workspace_path "$WS"
+# 3.
+python3 benchmarks/simulator/sfm_on_surveys.py --dataset_path "$DATASET" \
+  --output_path "$WS/colmap_sfm" --matcher sequential --dcslam "$DCSLAM"
+# 4. The camera is calibrated (prior focal length): keep intrinsics fixed,
+# as refining them on a near-planar downward survey trades focal length
 # against height.
-colmap mapper --database_path "$WS/database.db" --image_path "$WS/images" \
-  --output_path "$WS/sparse" --Mapper.ba_refine_focal_length 0 \
-  --Mapper.ba_refine_extra_params 0 > "$WS/reports/colmap_mapper.log" 2>&1
-"$DCSLAM" model_analyzer --path "$WS/sparse/0" \
-  --output_path "$WS/reports/model_analyzer.json"
-"$DCSLAM" model_comparer --input_path "$WS/sparse/0" \
-  --reference_path "$WS/groundtruth/sparse" \
-  --output_path "$WS/reports/model_comparer.json"
-echo "Main job done: reports in $WS/reports/, model in $WS/sparse/0"
-echo "Open it with: colmap gui --database_path $WS/database.db --image_path $WS/images --import_path $WS/sparse/0"
+SYN="$WS/synthetic"
+mkdir -p "$SYN"
+"$DCSLAM" synthetic_database --workspace_path "$SYN" --overwrite 1 \
+  --Synthetic.keypoint_noise_px 0.5
+mkdir -p "$SYN/sparse" "$SYN/images"
+rm -rf "$SYN/sparse/"*
+colmap mapper --database_path "$SYN/database.db" --image_path "$SYN/images" \
+  --output_path "$SYN/sparse" --Mapper.ba_refine_focal_length 0 \
+  --Mapper.ba_refine_extra_params 0 > "$SYN/reports/colmap_mapper.log" 2>&1
+"$DCSLAM" model_comparer --input_path "$SYN/sparse/0" \
+  --reference_path "$SYN/groundtruth/sparse" \
+  --output_path "$SYN/reports/model_comparer.json" > /dev/null
+echo "Main job done."
+echo "  survey:        $DATASET (report: $DATASET/reports/simulate_survey.json)"
+echo "  COLMAP on it:  $WS/colmap_sfm/summary.json"
+echo "  interop check: $SYN/reports/model_comparer.json"
+echo "Open COLMAP's model with: colmap gui --database_path $WS/colmap_sfm/lawn_seed1/colmap/database.db --image_path $DATASET --import_path $WS/colmap_sfm/lawn_seed1/colmap/sparse/0"

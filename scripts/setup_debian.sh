@@ -5,7 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
-  colmap xvfb xauth sqlite3
+  colmap xvfb xauth sqlite3 python3
   libceres-dev libeigen3-dev libopencv-dev libsqlite3-dev
   libboost-program-options-dev libboost-filesystem-dev
   libflann-dev libapriltag-dev libyaml-cpp-dev

@@ -22,7 +22,7 @@ TEST(Cli, HelpListsCommandsAndOptions) {
   ASSERT_EQ(Dcslam("help", &out), 0);
   for (const char* command :
        {"database_creator", "dataset_validator", "model_analyzer",
-        "model_converter", "synthetic_database"}) {
+        "model_converter", "simulate_survey", "synthetic_database"}) {
     EXPECT_NE(out.find(command), std::string::npos) << command;
   }
   ASSERT_EQ(Dcslam("synthetic_database -h", &out), 0);
@@ -88,6 +88,36 @@ TEST(Cli, OutputsAreNotReplacedWithoutOverwrite) {
             0)
       << out;
   EXPECT_NE(ReadTextFile(dir + "/database.db"), before);
+}
+
+TEST(Cli, SimulateSurveyOptionsAndErrors) {
+  const std::string dir = CreateTestDir();
+  std::string out;
+  ASSERT_EQ(Dcslam("simulate_survey -h --preset small --scene marsh", &out), 0);
+  // The preset and scene set the defaults shown.
+  EXPECT_NE(out.find("--Rig.loc_rate_hz"), std::string::npos) << out;
+  EXPECT_NE(out.find("--Terrain.bump_m"), std::string::npos);
+  EXPECT_NE(Dcslam("simulate_survey --output_path " + dir + "/s --preset huge",
+                   &out),
+            0);
+  EXPECT_NE(out.find("tiny, small or paper"), std::string::npos) << out;
+  EXPECT_NE(Dcslam("simulate_survey --output_path " + dir +
+                       "/s --Tags.num_tags 4",
+                   &out),
+            0);
+  EXPECT_NE(out.find("Tags.num_tags"), std::string::npos) << out;
+  const std::string run = "simulate_survey --output_path " + dir +
+                          "/s --max_duration_s 0.3 --Report.orb_stats_every 0";
+  ASSERT_EQ(Dcslam(run, &out), 0) << out;
+  const Json report = Json::Parse(ReadTextFile(dir + "/s/reports/simulate_survey.json"));
+  EXPECT_GT(report.at("num_documentation_frames").AsInt(), 0);
+  EXPECT_TRUE(ExistsFile(dir + "/s/reports/simulate_survey.ini"));
+  const std::string truth = ReadTextFile(dir + "/s/groundtruth/truth.yaml");
+  EXPECT_NE(Dcslam(run + " --seed 2", &out), 0);
+  EXPECT_NE(out.find("--overwrite"), std::string::npos) << out;
+  EXPECT_EQ(ReadTextFile(dir + "/s/groundtruth/truth.yaml"), truth);
+  ASSERT_EQ(Dcslam(run + " --seed 2 --overwrite 1", &out), 0) << out;
+  EXPECT_NE(ReadTextFile(dir + "/s/groundtruth/truth.yaml"), truth);
 }
 
 TEST(Cli, ModelConverterRoundTrip) {

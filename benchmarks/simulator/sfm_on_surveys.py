@@ -120,19 +120,31 @@ def score(dcslam, dataset, sparse, num_images, patch_m, log):
     }
 
 
-def patch_size(dataset):
-    with open(os.path.join(dataset, "groundtruth", "truth.yaml")) as f:
+def read_truth(dataset):
+    """The top-level scalar keys of groundtruth/truth.yaml (no YAML module)."""
+    path = os.path.join(dataset, "groundtruth", "truth.yaml")
+    if not os.path.exists(path):
+        sys.exit("ERROR: %s: missing (not a simulated survey)" % path)
+    truth = {}
+    with open(path) as f:
         for line in f:
-            if line.startswith("patch_size_m:"):
-                values = line.split("[")[1].split("]")[0].split(",")
-                return max(float(v) for v in values)
-    raise RuntimeError(dataset + ": truth.yaml has no patch_size_m")
+            if ":" in line and not line.startswith((" ", "#", "-")):
+                key, value = line.split(":", 1)
+                truth[key.strip()] = value.strip()
+    return truth
+
+
+def patch_size(dataset):
+    values = read_truth(dataset)["patch_size_m"].strip("[]").split(",")
+    return max(float(v) for v in values)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--output_path", required=True)
+    parser.add_argument("--dataset_path", default="",
+                        help="score this existing survey instead of simulating")
     parser.add_argument("--preset", default="tiny")
     parser.add_argument("--scenes", default="lawn,random")
     parser.add_argument("--seeds", default="1,2")
@@ -146,23 +158,30 @@ def main():
     dcslam = find_dcslam(args.dcslam)
     os.makedirs(args.output_path, exist_ok=True)
     rows = []
-    for scene in args.scenes.split(","):
-        for seed in [int(s) for s in args.seeds.split(",")]:
-            run_dir = os.path.join(args.output_path, "%s_seed%d" % (scene, seed))
-            os.makedirs(run_dir, exist_ok=True)
-            log = os.path.join(run_dir, "log.txt")
+    runs = [(scene, int(seed)) for scene in args.scenes.split(",")
+            for seed in args.seeds.split(",")]
+    if args.dataset_path:
+        truth = read_truth(args.dataset_path)
+        runs = [(truth["scene"], int(truth["seed"]))]
+    for scene, seed in runs:
+        run_dir = os.path.join(args.output_path, "%s_seed%d" % (scene, seed))
+        os.makedirs(run_dir, exist_ok=True)
+        log = os.path.join(run_dir, "log.txt")
+        if args.dataset_path:
+            dataset = os.path.abspath(args.dataset_path)
+        else:
             dataset = os.path.join(run_dir, "dataset")
             print("[%s seed %d] simulating..." % (scene, seed), flush=True)
             simulate(args, dcslam, scene, seed, dataset, log)
-            print("[%s seed %d] COLMAP %s..." % (scene, seed, args.matcher), flush=True)
-            start = time.time()
-            num_images, sparse, timings = colmap_sfm(args, dataset, os.path.join(run_dir, "colmap"), log)
-            result = score(dcslam, dataset, sparse, num_images, patch_size(dataset), log)
-            result.update(timings)
-            result["colmap_wall_s"] = time.time() - start
-            result.update({"scene": scene, "seed": seed})
-            rows.append(result)
-            json.dump(result, open(os.path.join(run_dir, "result.json"), "w"), indent=2)
+        print("[%s seed %d] COLMAP %s..." % (scene, seed, args.matcher), flush=True)
+        start = time.time()
+        num_images, sparse, timings = colmap_sfm(args, dataset, os.path.join(run_dir, "colmap"), log)
+        result = score(dcslam, dataset, sparse, num_images, patch_size(dataset), log)
+        result.update(timings)
+        result["colmap_wall_s"] = time.time() - start
+        result.update({"scene": scene, "seed": seed})
+        rows.append(result)
+        json.dump(result, open(os.path.join(run_dir, "result.json"), "w"), indent=2)
     settings = {"preset": args.preset, "matcher": args.matcher,
                 "SiftExtraction.max_num_features": args.max_num_features,
                 "SiftExtraction.use_gpu": 0, "SiftMatching.use_gpu": 0,

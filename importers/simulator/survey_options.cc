@@ -57,7 +57,7 @@ void ApplySurveyPreset(const std::string& preset, const std::string& scene,
     o->scene.tags.tag_size_m = 0.16;
     path.pass_spacing_m = 1.2;
     path.lead_m = 0.6;
-    path.speed_mps = 0.8;
+    path.speed_mps = 0.9;
     path.turn_speed_mps = 0.5;
     path.height_m = 1.4;
     rig.loc_width = 1280;

@@ -1,8 +1,8 @@
 #include "importers/simulator/survey_output.h"
 
 #include <algorithm>
+#include <charconv>
 #include <filesystem>
-#include <iomanip>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <sstream>
@@ -37,10 +37,11 @@ std::string CamDir(const std::string& root, int camera) {
   return JoinPaths(root, "cam" + std::to_string(camera));
 }
 
+// Shortest text that reads back as exactly the same double.
 std::string Num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  return s.str();
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
+  return std::string(buffer, result.ptr);
 }
 
 std::vector<TimedPose> Poses(const std::vector<int64_t>& stamps,

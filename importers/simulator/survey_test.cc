@@ -1,6 +1,7 @@
 #include "importers/simulator/survey.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
 
@@ -101,6 +102,45 @@ TEST(SimulateSurvey, RefusesToReplaceASurveyWithoutOverwrite) {
   SimulateSurvey(o);
   // Only the simulator's own outputs are replaced.
   EXPECT_EQ(ReadTextFile(JoinPaths(dir, "notes.txt")), "user data");
+}
+
+TEST(SimulateSurvey, LocalizationFailuresDarkenStereoFramesOnly) {
+  const std::string dir = JoinPaths(CreateTestDir(), "survey");
+  SurveyOptions o = ShortSurvey(dir, 2);
+  o.max_duration_s = 0.0;  // The whole walk, at thumbnail resolution.
+  o.rig.loc_width = 160;
+  o.rig.loc_height = 90;
+  o.rig.doc_width = 160;
+  o.rig.doc_height = 90;
+  o.orb_stats_every = 0;
+  o.failures.num_failures = 2;
+  o.failures.duration_s = 1.5;
+  const Json report = SimulateSurvey(o);
+  const Json& spans = report.at("failure_spans_s");
+  ASSERT_EQ(spans.size(), 2u);
+  const Dataset dataset = LoadDataset(dir, DatasetOptions());
+  int dark = 0, bright = 0;
+  for (size_t i = 0; i < dataset.cam0->images.size(); ++i) {
+    const double t_s = (dataset.cam0->images[i].timestamp_ns - o.start_time_ns) * 1e-9;
+    bool lost = false;
+    for (size_t k = 0; k < spans.size(); ++k) {
+      lost |= t_s >= spans[k][0].AsDouble() && t_s < spans[k][1].AsDouble();
+    }
+    const double mean = cv::mean(cv::imread(dataset.AbsolutePath(dataset.cam0->ImageName(i)),
+                                            cv::IMREAD_GRAYSCALE))[0];
+    if (lost) {
+      EXPECT_LT(mean, 12.0) << i;
+      ++dark;
+    } else {
+      EXPECT_GT(mean, 30.0) << i;
+      ++bright;
+    }
+  }
+  // 1.5 s at 15 fps per span; documentation frames are unaffected.
+  EXPECT_NEAR(dark, 2 * 22, 3);
+  EXPECT_GT(bright, 5 * dark);
+  const std::string truth = ReadTextFile(JoinPaths(dir, "groundtruth/truth.yaml"));
+  EXPECT_NE(truth.find("localization_failures_s: [["), std::string::npos);
 }
 
 TEST(SimulateSurvey, RejectsBadOptions) {
