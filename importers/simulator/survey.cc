@@ -108,134 +108,190 @@ SurveyOptions ResolveSurveyOptions(const SurveyOptions& input) {
   return options;
 }
 
+namespace {
+
+// Jobs in time order, so progress and partial output follow the walk.
+std::vector<FrameJob> TimeOrderedJobs(
+    const std::vector<int64_t>& loc_times,
+    const std::vector<DocumentationFrameTime>& doc_times) {
+  std::vector<FrameJob> jobs;
+  size_t d = 0;
+  auto add_doc = [&]() {
+    jobs.push_back({2, static_cast<int>(d), doc_times[d].timestamp_ns,
+                    doc_times[d].true_localization_time_ns});
+    ++d;
+  };
+  for (size_t k = 0; k < loc_times.size(); ++k) {
+    while (d < doc_times.size() &&
+           doc_times[d].true_localization_time_ns <= loc_times[k]) {
+      add_doc();
+    }
+    jobs.push_back({0, static_cast<int>(k), loc_times[k], loc_times[k]});
+  }
+  while (d < doc_times.size()) add_doc();
+  return jobs;
+}
+
+// Renders and writes frames; a pure function of the job, so any number of
+// threads gives the same bytes.
+class FrameRenderer {
+ public:
+  FrameRenderer(const SurveyOptions& options, const Scene& scene,
+                const SurveyPath& path, const SurveyRig& rig,
+                const SurveyOutput& output,
+                std::vector<std::pair<double, double>> failures)
+      : o_(options),
+        seed_(static_cast<uint64_t>(options.seed)),
+        scene_(scene),
+        path_(path),
+        rig_(rig),
+        output_(output),
+        failures_(std::move(failures)),
+        loc_rays_(rig.loc_camera),
+        doc_rays_(rig.doc_camera) {}
+
+  FrameResult Render(const FrameJob& job) const {
+    Timer timer;
+    FrameResult result;
+    const double t_s = (job.true_time_ns - o_.start_time_ns) * 1e-9;
+    if (job.camera == 2) {
+      RenderDocumentation(job, t_s, &result);
+    } else {
+      RenderStereo(job, t_s, &result);
+    }
+    result.render_s = timer.ElapsedSeconds();
+    return result;
+  }
+
+  // Renders all jobs on options.num_threads threads; rethrows the first
+  // error after stopping the others.
+  std::vector<FrameResult> RenderAll(const std::vector<FrameJob>& jobs) const {
+    std::vector<FrameResult> results(jobs.size());
+    ProgressReporter progress("simulate_survey: frames",
+                              static_cast<int64_t>(jobs.size()));
+    std::atomic<size_t> next{0};
+    std::atomic<bool> failed{false};
+    std::exception_ptr error;
+    std::mutex error_mutex;
+    auto worker = [&]() {
+      for (size_t i = next++; i < jobs.size() && !failed; i = next++) {
+        try {
+          results[i] = Render(jobs[i]);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+          failed = true;
+        }
+        progress.Increment();
+      }
+    };
+    std::vector<std::thread> threads;
+    for (int t = 1; t < o_.num_threads; ++t) threads.emplace_back(worker);
+    worker();
+    for (std::thread& t : threads) t.join();
+    if (error) std::rethrow_exception(error);
+    progress.Finish();
+    return results;
+  }
+
+ private:
+  void RenderDocumentation(const FrameJob& job, double t_s,
+                           FrameResult* result) const {
+    const double gain = Gain(HashCombine(seed_, 2), t_s, o_);
+    const RenderedImage img = RenderImage(
+        scene_, doc_rays_,
+        ExposurePoses(path_, rig_.WalkerFromCam2(), t_s, o_.doc_render),
+        o_.doc_render, gain, HashCombine(seed_, 2000000 + job.index));
+    result->bytes += output_.WriteImage(
+        2, std::to_string(job.timestamp_ns) + "." + o_.doc_image_format,
+        img.image, o_.jpeg_quality);
+    if (o_.orb_stats_every > 0 && job.index % o_.orb_stats_every == 0) {
+      result->orb_keypoints = CountOrb(img.image);
+    }
+  }
+
+  void RenderStereo(const FrameJob& job, double t_s,
+                    FrameResult* result) const {
+    bool lost = false;
+    for (const auto& [t0, t1] : failures_) lost |= t_s >= t0 && t_s < t1;
+    double gain = Gain(HashCombine(seed_, 0), t_s, o_);
+    if (lost && o_.failures.kind == "dark") gain *= 0.02;
+    for (int cam = 0; cam < 2; ++cam) {
+      const Rigid3d walker_from_cam =
+          cam == 0 ? rig_.walker_from_cam0 : rig_.WalkerFromCam1();
+      RenderedImage img =
+          RenderImage(scene_, loc_rays_,
+                      ExposurePoses(path_, walker_from_cam, t_s, o_.loc_render),
+                      o_.loc_render, gain,
+                      HashCombine(seed_, 1000000 * (cam + 1) + job.index));
+      if (lost && o_.failures.kind == "occluded") {
+        ApplyOcclusion(&img.image, HashCombine(seed_, job.index));
+      }
+      result->bytes += output_.WriteImage(
+          cam, std::to_string(job.timestamp_ns) + ".png", img.image, 0);
+      // Stereo frames are 10x more frequent: sample them 10x more sparsely.
+      if (cam == 0 && o_.orb_stats_every > 0 &&
+          job.index % (o_.orb_stats_every * 10) == 0) {
+        result->orb_keypoints = CountOrb(img.image);
+      }
+    }
+  }
+
+  const SurveyOptions& o_;
+  const uint64_t seed_;
+  const Scene& scene_;
+  const SurveyPath& path_;
+  const SurveyRig& rig_;
+  const SurveyOutput& output_;
+  const std::vector<std::pair<double, double>> failures_;
+  const CameraRays loc_rays_;
+  const CameraRays doc_rays_;
+};
+
+}  // namespace
+
 Json SimulateSurvey(const SurveyOptions& input) {
   const SurveyOptions options = ResolveSurveyOptions(input);
   DCSLAM_CHECK(!options.output_path.empty(), "--output_path is required");
   const uint64_t seed = static_cast<uint64_t>(options.seed);
   Timer total_timer;
-
   SurveyOutput output(options.output_path, options.overwrite);
   DCSLAM_LOG(INFO) << "simulate_survey: " << options.preset << " "
                    << options.scene.scene << " seed " << options.seed << " -> "
                    << options.output_path;
 
-  // Site, motion and rig.
+  // Site, motion, rig and clocks.
   Timer scene_timer;
   const std::unique_ptr<Scene> scene = Scene::Create(options.scene, seed);
   const double scene_s = scene_timer.ElapsedSeconds();
   const SurveyPath path(options.path, HashCombine(seed, 0x9a7));
   const SurveyRig rig = CreateSurveyRig(options.rig, HashCombine(seed, 0x51a));
-  double duration_s = path.DurationS();
-  if (options.max_duration_s > 0.0) {
-    duration_s = std::min(duration_s, options.max_duration_s);
-  }
-  const std::vector<int64_t> loc_times = LocalizationFrameTimestamps(
-      options.rig, options.start_time_ns, duration_s);
-  const std::vector<DocumentationFrameTime> doc_times = DocumentationFrameTimes(
-      options.rig, options.start_time_ns, duration_s, HashCombine(seed, 0xd0c));
-  DCSLAM_CHECK(
-      loc_times.size() >= 2 && !doc_times.empty(),
-      "the survey is too short to render any frame (" << duration_s << " s)");
-  const auto failures = FailureSpans(options.failures, path, duration_s);
-
-  // Jobs in time order, so progress and partial output follow the walk.
-  std::vector<FrameJob> jobs;
-  size_t d = 0;
-  for (size_t k = 0; k < loc_times.size(); ++k) {
-    while (d < doc_times.size() &&
-           doc_times[d].true_localization_time_ns <= loc_times[k]) {
-      jobs.push_back({2, static_cast<int>(d), doc_times[d].timestamp_ns,
-                      doc_times[d].true_localization_time_ns});
-      ++d;
-    }
-    jobs.push_back({0, static_cast<int>(k), loc_times[k], loc_times[k]});
-  }
-  for (; d < doc_times.size(); ++d) {
-    jobs.push_back({2, static_cast<int>(d), doc_times[d].timestamp_ns,
-                    doc_times[d].true_localization_time_ns});
-  }
-
-  const CameraRays loc_rays(rig.loc_camera);
-  const CameraRays doc_rays(rig.doc_camera);
-  const std::string doc_ext = "." + options.doc_image_format;
-  std::vector<FrameResult> results(jobs.size());
-  ProgressReporter progress("simulate_survey: frames",
-                            static_cast<int64_t>(jobs.size()));
-  std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto render_job = [&](const FrameJob& job, FrameResult* result) {
-    Timer timer;
-    const double t_s = (job.true_time_ns - options.start_time_ns) * 1e-9;
-    const std::string name = std::to_string(job.timestamp_ns);
-    if (job.camera == 2) {
-      const double gain = Gain(HashCombine(seed, 2), t_s, options);
-      const RenderedImage img = RenderImage(
-          *scene, doc_rays,
-          ExposurePoses(path, rig.WalkerFromCam2(), t_s, options.doc_render),
-          options.doc_render, gain, HashCombine(seed, 2000000 + job.index));
-      result->bytes +=
-          output.WriteImage(2, name + doc_ext, img.image, options.jpeg_quality);
-      if (options.orb_stats_every > 0 &&
-          job.index % options.orb_stats_every == 0) {
-        result->orb_keypoints = CountOrb(img.image);
-      }
-    } else {
-      bool lost = false;
-      for (const auto& [t0, t1] : failures) lost |= t_s >= t0 && t_s < t1;
-      double gain = Gain(HashCombine(seed, 0), t_s, options);
-      if (lost && options.failures.kind == "dark") gain *= 0.02;
-      for (int cam = 0; cam < 2; ++cam) {
-        const Rigid3d walker_from_cam =
-            cam == 0 ? rig.walker_from_cam0 : rig.WalkerFromCam1();
-        RenderedImage img = RenderImage(
-            *scene, loc_rays,
-            ExposurePoses(path, walker_from_cam, t_s, options.loc_render),
-            options.loc_render, gain,
-            HashCombine(seed, 1000000 * (cam + 1) + job.index));
-        if (lost && options.failures.kind == "occluded") {
-          ApplyOcclusion(&img.image, HashCombine(seed, job.index));
-        }
-        result->bytes += output.WriteImage(cam, name + ".png", img.image, 0);
-        if (cam == 0 && options.orb_stats_every > 0 &&
-            job.index % (options.orb_stats_every * 10) == 0) {
-          result->orb_keypoints = CountOrb(img.image);
-        }
-      }
-    }
-    result->render_s = timer.ElapsedSeconds();
-  };
-  auto worker = [&]() {
-    for (size_t i = next++; i < jobs.size() && !failed; i = next++) {
-      try {
-        render_job(jobs[i], &results[i]);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
-      progress.Increment();
-    }
-  };
-  Timer render_timer;
-  std::vector<std::thread> threads;
-  for (int t = 1; t < options.num_threads; ++t) threads.emplace_back(worker);
-  worker();
-  for (std::thread& t : threads) t.join();
-  if (error) std::rethrow_exception(error);
-  progress.Finish();
-  const double render_s = render_timer.ElapsedSeconds();
-
   SurveyTruth truth;
   truth.scene = scene.get();
   truth.path = &path;
   truth.rig = &rig;
-  truth.loc_times = loc_times;
-  truth.doc_times = doc_times;
-  truth.duration_s = duration_s;
-  truth.doc_ext = doc_ext;
-  truth.failures = failures;
+  truth.duration_s = path.DurationS();
+  if (options.max_duration_s > 0.0) {
+    truth.duration_s = std::min(truth.duration_s, options.max_duration_s);
+  }
+  truth.loc_times = LocalizationFrameTimestamps(
+      options.rig, options.start_time_ns, truth.duration_s);
+  truth.doc_times =
+      DocumentationFrameTimes(options.rig, options.start_time_ns,
+                              truth.duration_s, HashCombine(seed, 0xd0c));
+  DCSLAM_CHECK(truth.loc_times.size() >= 2 && !truth.doc_times.empty(),
+               "the survey is too short to render any frame ("
+                   << truth.duration_s << " s)");
+  truth.doc_ext = "." + options.doc_image_format;
+  truth.failures = FailureSpans(options.failures, path, truth.duration_s);
+
+  const std::vector<FrameJob> jobs =
+      TimeOrderedJobs(truth.loc_times, truth.doc_times);
+  Timer render_timer;
+  const FrameRenderer renderer(options, *scene, path, rig, output,
+                               truth.failures);
+  const std::vector<FrameResult> results = renderer.RenderAll(jobs);
+  const double render_s = render_timer.ElapsedSeconds();
   output.WriteTruth(options, truth);
 
   // Report: what was rendered, how fast, and how feature-rich it is.
@@ -244,14 +300,17 @@ Json SimulateSurvey(const SurveyOptions& input) {
   report["preset"] = options.preset;
   report["scene"] = options.scene.scene;
   report["seed"] = static_cast<int64_t>(options.seed);
-  report["duration_s"] = duration_s;
+  report["duration_s"] = truth.duration_s;
   report["path_length_m"] = path.LengthM();
   report["num_passes"] = static_cast<int64_t>(path.NumPasses());
-  report["num_localization_frames"] = static_cast<int64_t>(loc_times.size());
-  report["num_documentation_frames"] = static_cast<int64_t>(doc_times.size());
+  report["num_localization_frames"] =
+      static_cast<int64_t>(truth.loc_times.size());
+  report["num_documentation_frames"] =
+      static_cast<int64_t>(truth.doc_times.size());
   report["num_tags"] = static_cast<int64_t>(scene->tags().size());
   report["num_objects"] = static_cast<int64_t>(scene->shapes().size());
-  report["failure_spans_s"] = FailureSpansJson(failures);
+  report["failure_spans_s"] = FailureSpansJson(truth.failures);
+  report["auto_exposure"] = scene->auto_exposure();
   report["scene_build_s"] = scene_s;
   report["render_wall_s"] = render_s;
   report["total_wall_s"] = total_timer.ElapsedSeconds();
