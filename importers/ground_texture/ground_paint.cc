@@ -145,5 +145,87 @@ float NoiseAt(double x_mm, double y_mm, double cell_mm, double period_mm,
   return sum * kNoiseScale;
 }
 
+NoiseGrid::NoiseGrid(const Canvas& canvas, double margin_mm, int step_mm)
+    : step_(std::max(1, step_mm)) {
+  x0_ = std::floor((canvas.x0_mm() - margin_mm) / step_) * step_;
+  y0_ = std::floor((canvas.y0_mm() - margin_mm) / step_) * step_;
+  w_ = static_cast<int>(std::ceil((canvas.x1_mm() + margin_mm - x0_) / step_)) +
+       1;
+  h_ = static_cast<int>(std::ceil((canvas.y1_mm() + margin_mm - y0_) / step_)) +
+       1;
+  values_.assign(static_cast<size_t>(w_) * h_, 0.0f);
+}
+
+float NoiseGrid::At(double x_mm, double y_mm) const {
+  const double gx = std::clamp((x_mm - x0_) / step_, 0.0, w_ - 1.001);
+  const double gy = std::clamp((y_mm - y0_) / step_, 0.0, h_ - 1.001);
+  const int i = static_cast<int>(gx), j = static_cast<int>(gy);
+  const float ax = static_cast<float>(gx - i), ay = static_cast<float>(gy - j);
+  const float* r0 = &values_[static_cast<size_t>(j) * w_ + i];
+  const float* r1 = r0 + w_;
+  return (1 - ay) * ((1 - ax) * r0[0] + ax * r0[1]) +
+         ay * ((1 - ax) * r1[0] + ax * r1[1]);
+}
+
+VoronoiCells::VoronoiCells(const Canvas& canvas, double cell_mm,
+                           double period_mm, uint64_t seed)
+    : cell_(cell_mm) {
+  const int period = PeriodCells(period_mm, &cell_);
+  kx0_ = static_cast<int64_t>(std::floor(canvas.x0_mm() / cell_)) - 2;
+  ky0_ = static_cast<int64_t>(std::floor(canvas.y0_mm() / cell_)) - 2;
+  nx_ = static_cast<int>(std::floor(canvas.x1_mm() / cell_) - kx0_) + 3;
+  ny_ = static_cast<int>(std::floor(canvas.y1_mm() / cell_) - ky0_) + 3;
+  points_.resize(static_cast<size_t>(nx_) * ny_);
+  ids_.resize(points_.size());
+  for (int b = 0; b < ny_; ++b) {
+    for (int a = 0; a < nx_; ++a) {
+      const int64_t kx = kx0_ + a, ky = ky0_ + b;
+      const uint64_t h =
+          Hash(seed, WrapIndex(kx, period), WrapIndex(ky, period));
+      // Jitter within [0.1, 0.9] of the cell: the 3 x 3 neighbourhood
+      // always holds the nearest points.
+      const double jx = 0.5 + 0.4 * HashSigned(h);
+      const double jy = 0.5 + 0.4 * HashSigned(Mix64(h));
+      const size_t q = static_cast<size_t>(b) * nx_ + a;
+      points_[q] = Eigen::Vector2d((kx + jx) * cell_, (ky + jy) * cell_);
+      ids_[q] = Mix64(h + 1);
+    }
+  }
+}
+
+void VoronoiCells::At(double x_mm, double y_mm, float* border_mm,
+                      uint64_t* cell_id) const {
+  const int a0 = std::clamp(
+      static_cast<int>(std::floor(x_mm / cell_) - kx0_) - 1, 0, nx_ - 3);
+  const int b0 = std::clamp(
+      static_cast<int>(std::floor(y_mm / cell_) - ky0_) - 1, 0, ny_ - 3);
+  const Eigen::Vector2d x(x_mm, y_mm);
+  size_t best = 0;
+  double d1 = 1e300;
+  for (int b = b0; b < b0 + 3; ++b) {
+    for (int a = a0; a < a0 + 3; ++a) {
+      const size_t q = static_cast<size_t>(b) * nx_ + a;
+      const double d = (points_[q] - x).squaredNorm();
+      if (d < d1) {
+        d1 = d;
+        best = q;
+      }
+    }
+  }
+  // Distance to the nearest bisector between `best` and a neighbour.
+  double border = 1e300;
+  const Eigen::Vector2d& p = points_[best];
+  for (int b = b0; b < b0 + 3; ++b) {
+    for (int a = a0; a < a0 + 3; ++a) {
+      const size_t q = static_cast<size_t>(b) * nx_ + a;
+      if (q == best) continue;
+      const double d2 = (points_[q] - x).squaredNorm();
+      border = std::min(border, (d2 - d1) / (2.0 * (points_[q] - p).norm()));
+    }
+  }
+  *border_mm = static_cast<float>(border);
+  *cell_id = ids_[best];
+}
+
 }  // namespace ground_internal
 }  // namespace dcslam

@@ -169,6 +169,44 @@ void ReliefShade(const Canvas& canvas, const ReliefOctave* octaves, int n,
 float NoiseAt(double x_mm, double y_mm, double cell_mm, double period_mm,
               uint64_t seed);
 
+// Noise octaves sampled on a world-aligned lattice (`step_mm`, a whole
+// number of mm) covering a canvas plus `margin_mm`, for cheap bilinear
+// look-ups per sprite (fields with cells >= 10 steps). Lattice points are
+// whole millimetres, so every canvas computes the same values there.
+class NoiseGrid {
+ public:
+  NoiseGrid(const Canvas& canvas, double margin_mm, int step_mm);
+  void Add(double cell_mm, double period_mm, uint64_t seed, float amplitude) {
+    AddNoiseGrid(x0_ - 0.5 * step_, y0_ - 0.5 * step_, step_, w_, h_, cell_mm,
+                 period_mm, seed, amplitude, values_.data());
+  }
+  // Bilinear, clamped to the lattice.
+  float At(double x_mm, double y_mm) const;
+
+ private:
+  double x0_, y0_, step_;
+  int w_, h_;
+  std::vector<float> values_;
+};
+
+// Cells of a jittered-grid Voronoi diagram (periodic with period_mm; 0 =
+// unique) around a canvas: per point, the distance to the nearest cell
+// border and a hash of the cell (mud cracks, plates).
+class VoronoiCells {
+ public:
+  VoronoiCells(const Canvas& canvas, double cell_mm, double period_mm,
+               uint64_t seed);
+  // (x, y) within the canvas (mm).
+  void At(double x_mm, double y_mm, float* border_mm, uint64_t* cell_id) const;
+
+ private:
+  double cell_;
+  int64_t kx0_ = 0, ky0_ = 0;
+  int nx_ = 0, ny_ = 0;
+  std::vector<Eigen::Vector2d> points_;
+  std::vector<uint64_t> ids_;
+};
+
 // Sprite cells: sprites of a cell are drawn from Rng(seed, cell) relative to
 // the cell origin and may reach `reach_mm` beyond it. Cells are visited in
 // world row-major order, so overlapping sprites stack identically in every

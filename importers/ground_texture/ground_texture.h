@@ -20,6 +20,24 @@
 //   vegetation repeats with period tile_size_m (0.6 m) while the mud does not.
 // - all: brightness and hue vary slowly (wavelengths 1-4 m) with peak
 //   amplitude `variation`; the pattern repeats only every 128 m.
+//
+// Mid-scale structure (1-30 cm, what the forward localization camera
+// resolves at 3-15 mm per pixel, where blades and grains average out):
+// - lawn, inside the tile (so it repeats and still aliases): tufts and
+//   shadowed hollows, dense clumps, ~130 small open gaps, dry and yellowed
+//   spots, darker and lighter grass, clover patches, plantain/dandelion and
+//   daisy rosettes, bare soil, worm casts, clippings, seed heads, dead
+//   tillers, a few leaves. No flowers: a bright item repeating every
+//   0.5 m would show the grid. The 0.5 m tile stays: the documentation
+//   footprint (1.2 x 0.7 m to 1.6 x 0.9 m) holds 2.4-3.2 x 1.4-1.8 periods,
+//   which SfM must alias on; a 1 m tile would hold less than one period
+//   across and cost 4x the texels (2048^2 at 0.49 mm, ~3 s).
+// - marsh: desiccation cracks on drier mud, dark and pale blotches, dense
+//   crab burrows, periwinkles, glasswort clumps, shell hash.
+// - random: moss cushions, large stones, bark chips.
+// At the simulator's tag-limited exposure (ground at sRGB 65-85), 640 x 360
+// orthographic views give > 2000 ORB keypoints (FAST 20) at 5 mm/px and
+// > 1200 at 10 mm/px in every scene (the lawn had 176 and 0).
 #pragma once
 
 #include <Eigen/Core>
@@ -76,8 +94,8 @@ struct GroundTextureOptions {
 
 class GroundTexture {
  public:
-  // Generates the textures: ~0.75 s CPU for the lawn, ~5 s (marsh) and
-  // ~2.7 s (random) per core-pair for an 8 m near square at 1 mm, 350 MB.
+  // Generates the textures, on 2 threads: ~0.8 s for the lawn, ~8 s
+  // (marsh) and ~3.5 s (random) for an 8 m near square at 1 mm, 350 MB.
   // `progress(fraction)` is called serialized, from the generator
   // threads. Deterministic for options.seed, whatever num_threads.
   static GroundTexture Create(

@@ -2,11 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/testing.h"
@@ -23,7 +25,20 @@ GroundTextureOptions SmallOptions(GroundScene scene, uint64_t seed = 1) {
   return o;
 }
 
-// Generated once per suite (each takes 0.3-1 s).
+// For the forward camera's scales (5-10 mm/px over 640 x 360, i.e. up to
+// 6.4 x 3.6 m): a near square that holds such a view, at 3 mm texels to
+// stay fast (at 5 and 10 mm/px the ORB counts match the 1 mm texture's to
+// within ~10 %; avoid 2.5 mm, whose texels align with the pixels and give
+// inflated counts).
+GroundTextureOptions ForwardOptions(GroundScene scene) {
+  GroundTextureOptions o = GroundTextureOptions::ForScene(scene);
+  o.texel_size_m = 0.003;
+  o.near_extent_m = 6.6;
+  o.blend_band_m = 0.1;
+  return o;
+}
+
+// Generated once per suite (each takes 0.3-1.5 s).
 class GroundTextureTest : public testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -33,21 +48,32 @@ class GroundTextureTest : public testing::Test {
         GroundTexture::Create(SmallOptions(GroundScene::kMarsh)));
     random_ = std::make_unique<GroundTexture>(
         GroundTexture::Create(SmallOptions(GroundScene::kRandom)));
+    forward_marsh_ = std::make_unique<GroundTexture>(
+        GroundTexture::Create(ForwardOptions(GroundScene::kMarsh)));
+    forward_random_ = std::make_unique<GroundTexture>(
+        GroundTexture::Create(ForwardOptions(GroundScene::kRandom)));
     std::printf(
-        "generation: lawn %.2f s, marsh %.2f s, random %.2f s (2 m near)\n",
+        "generation: lawn %.2f s, marsh %.2f s, random %.2f s (2 m near); "
+        "marsh %.2f s, random %.2f s (6.6 m near at 3 mm)\n",
         lawn_->generation_seconds(), marsh_->generation_seconds(),
-        random_->generation_seconds());
+        random_->generation_seconds(), forward_marsh_->generation_seconds(),
+        forward_random_->generation_seconds());
   }
   static void TearDownTestSuite() {
     lawn_.reset();
     marsh_.reset();
     random_.reset();
+    forward_marsh_.reset();
+    forward_random_.reset();
   }
   static std::unique_ptr<GroundTexture> lawn_, marsh_, random_;
+  static std::unique_ptr<GroundTexture> forward_marsh_, forward_random_;
 };
 std::unique_ptr<GroundTexture> GroundTextureTest::lawn_;
 std::unique_ptr<GroundTexture> GroundTextureTest::marsh_;
 std::unique_ptr<GroundTexture> GroundTextureTest::random_;
+std::unique_ptr<GroundTexture> GroundTextureTest::forward_marsh_;
+std::unique_ptr<GroundTexture> GroundTextureTest::forward_random_;
 
 // Luminance patch (n x n samples, `step` m apart) with its lower-left
 // corner at (x, y).
@@ -63,6 +89,17 @@ cv::Mat Patch(const GroundTexture& g, double x, double y, int n, double step) {
   return patch;
 }
 
+// Half the 10-90 % luminance spread relative to the median: the typical
+// +- contrast, robust to a few bright flowers or stones.
+double Contrast(const cv::Mat& patch) {
+  std::vector<float> v(patch.begin<float>(), patch.end<float>());
+  std::sort(v.begin(), v.end());
+  const auto q = [&](double f) {
+    return v[static_cast<size_t>(f * (v.size() - 1))];
+  };
+  return 0.5 * (q(0.9) - q(0.1)) / std::max(q(0.5), 1e-6f);
+}
+
 double Ncc(const cv::Mat& a, const cv::Mat& b) {
   cv::Scalar ma, sa, mb, sb;
   cv::meanStdDev(a, ma, sa);
@@ -71,9 +108,13 @@ double Ncc(const cv::Mat& a, const cv::Mat& b) {
   return cv::mean(da.mul(db))[0] / std::max(sa[0] * sb[0], 1e-12);
 }
 
-int OrbKeypoints(const GroundTexture& g) {
-  const cv::Mat image =
-      AlbedoToSrgb8(RenderGroundAlbedo(g, {0.0, 0.0}, 1280, 720, 0.001));
+// ORB keypoints (FAST threshold 20) of an orthographic view; exposure <= 0
+// brings the mean to 0.2 (see AlbedoToSrgb8).
+int OrbKeypoints(const GroundTexture& g, const Eigen::Vector2d& center,
+                 int width, int height, double m_per_px,
+                 double exposure = 0.0) {
+  const cv::Mat image = AlbedoToSrgb8(
+      RenderGroundAlbedo(g, center, width, height, m_per_px), exposure);
   cv::Mat gray;
   cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
   const auto orb =
@@ -207,8 +248,10 @@ TEST_F(GroundTextureTest, RandomPatchesAreDistinct) {
 }
 
 TEST_F(GroundTextureTest, EveryScenesIsFeatureRich) {
-  const int lawn = OrbKeypoints(*lawn_), marsh = OrbKeypoints(*marsh_),
-            random = OrbKeypoints(*random_);
+  const auto orb = [](const GroundTexture& g) {
+    return OrbKeypoints(g, {0.0, 0.0}, 1280, 720, 0.001);
+  };
+  const int lawn = orb(*lawn_), marsh = orb(*marsh_), random = orb(*random_);
   std::printf(
       "ORB keypoints (1280x720 at 1 mm, FAST 20): lawn %d, marsh %d, random "
       "%d\n",
@@ -216,6 +259,54 @@ TEST_F(GroundTextureTest, EveryScenesIsFeatureRich) {
   EXPECT_GT(lawn, 3000);
   EXPECT_GT(marsh, 3000);
   EXPECT_GT(random, 3000);
+}
+
+// The forward camera sees the ground at 3-15 mm per pixel, where the fine
+// texture averages out: 1-30 cm structure must remain. Exposure as in the
+// simulator, where the tags' white paper limits it: pixel = 1.15 x albedo
+// (ground at sRGB 65-85), so FAST needs about +-50 % local contrast. Before
+// the mid-scale structure the lawn gave 176 and 0 keypoints here.
+TEST_F(GroundTextureTest, MidScaleStructureIsTrackableAtForwardScales) {
+  constexpr double kTagLimitedExposure = 1.15;
+  const std::pair<const char*, const GroundTexture*> scenes[] = {
+      {"lawn", lawn_.get()},
+      {"marsh", forward_marsh_.get()},
+      {"random", forward_random_.get()}};
+  for (const auto& [name, g] : scenes) {
+    for (const double m_per_px : {0.005, 0.010}) {
+      int worst = 1 << 30;
+      for (const Eigen::Vector2d& center :
+           {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.07, -0.11)}) {
+        worst = std::min(worst, OrbKeypoints(*g, center, 640, 360, m_per_px,
+                                             kTagLimitedExposure));
+      }
+      std::printf("%s: ORB keypoints at %.0f mm/px (640x360): %d\n", name,
+                  1000 * m_per_px, worst);
+      EXPECT_GT(worst, m_per_px < 0.0075 ? 800 : 400) << name;
+    }
+  }
+}
+
+// The lawn's mid-scale structure stays periodic with the tile (SfM must
+// alias) and is not periodic with half the tile; its contrast is about that
+// of the marsh and random ground (+-50 % at 5 mm, +-37 % at 10 mm). Without
+// it the lawn had +-18 % and +-10 %.
+TEST_F(GroundTextureTest, LawnMidScaleStructureRepeatsWithTheTile) {
+  const double p = lawn_->tile_period_m();
+  for (const double step : {0.005, 0.010}) {
+    const cv::Mat a = Patch(*lawn_, -1.3, 0.4, 64, step);
+    const cv::Mat b = Patch(*lawn_, -1.3 + p, 0.4 - 2 * p, 64, step);
+    const cv::Mat half = Patch(*lawn_, -1.3 + 0.5 * p, 0.4, 64, step);
+    const double contrast = Contrast(a);
+    std::printf(
+        "lawn at %.0f mm: NCC one period apart %.3f, half a period %.3f, "
+        "contrast +-%.0f %%\n",
+        1000 * step, Ncc(a, b), Ncc(a, half), 100 * contrast);
+    EXPECT_GT(Ncc(a, b), 0.9);
+    EXPECT_LT(std::abs(Ncc(a, half)), 0.5);
+    EXPECT_GT(contrast, 0.3);
+    EXPECT_LT(contrast, 0.6);
+  }
 }
 
 TEST_F(GroundTextureTest, NearAndFarBlendWithoutASeam) {

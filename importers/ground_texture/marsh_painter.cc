@@ -22,22 +22,51 @@ float Grain(uint64_t seed, const Canvas& c, int i, int j) {
   return HashSigned(Hash(seed, c.GlobalI(i), c.GlobalJ(j)));
 }
 
+// Brightness factor of cracked mud: plates of slightly different tone with
+// lit, curled-up rims and dark cracks whose width grows with dryness;
+// area-filtered so that sub-texel cracks (far tile) keep their mean.
+float CrackShade(const VoronoiCells& plates, double x, double y, float dried,
+                 float texel) {
+  float border;
+  uint64_t id;
+  plates.At(x, y, &border, &id);
+  const float half = 0.5f + 2.0f * dried;  // crack half width, mm
+  const float filtered = std::max(half, 0.5f * texel);
+  const float crack =
+      std::clamp((filtered - border) / texel + 0.5f, 0.0f, 1.0f) *
+      (half / filtered);
+  const float rim =
+      0.18f * Smoothstep(half + 2.5f, half, border) * (1.0f - crack);
+  const float plate = 0.12f * HashSigned(id);
+  return (1.0f + dried * (plate + rim)) * (1.0f - 0.8f * crack);
+}
+
 void PaintMud(const PaintSpec& spec, Canvas* c) {
   const int w = c->width(), h = c->height();
   const size_t n = static_cast<size_t>(w) * h;
   const double p = spec.period_mm;
   std::vector<float> bright(n, 0.0f), wet(n, 0.0f), algae(n, 0.0f),
-      silt(n, 0.0f);
+      silt(n, 0.0f), dry(n, 0.0f);
   AddNoise(*c, 2000.0, p, spec.seed + 1, 0.08f, bright.data());
   AddNoise(*c, 500.0, p, spec.seed + 2, 0.07f, bright.data());
-  AddNoise(*c, 40.0, p, spec.seed + 3, 0.06f, bright.data());
-  AddNoise(*c, 12.0, p, spec.seed + 4, 0.06f, bright.data());
+  AddNoise(*c, 60.0, p, spec.seed + 11, 0.07f, bright.data());
+  AddNoise(*c, 25.0, p, spec.seed + 3, 0.08f, bright.data());
+  AddNoise(*c, 12.0, p, spec.seed + 4, 0.07f, bright.data());
   AddNoise(*c, 1.6 * c->texel_mm(), p, spec.seed + 5, 0.05f, bright.data());
   AddNoise(*c, 900.0, p, spec.seed + 6, 0.8f, wet.data());
   AddNoise(*c, 220.0, p, spec.seed + 7, 0.45f, wet.data());
   AddNoise(*c, 60.0, p, spec.seed + 8, 0.2f, wet.data());
   AddNoise(*c, 160.0, p, spec.seed + 9, 1.0f, algae.data());
   AddNoise(*c, 350.0, p, spec.seed + 10, 1.0f, silt.data());
+  // Dark anoxic spots and biofilm blotches with crisp edges (2-10 cm).
+  std::vector<float> blotch(n, 0.0f);
+  AddNoise(*c, 40.0, p, spec.seed + 15, 1.0f, blotch.data());
+  AddNoise(*c, 15.0, p, spec.seed + 16, 0.35f, blotch.data());
+  AddNoise(*c, 450.0, p, spec.seed + 12, 1.0f, dry.data());
+  AddNoise(*c, 110.0, p, spec.seed + 13, 0.45f, dry.data());
+  // Desiccation cracks on the higher, drier mud: plates of 2-8 cm.
+  const VoronoiCells plates(*c, 55.0, p, spec.seed + 14);
+  const float texel = static_cast<float>(c->texel_mm());
   std::vector<float> relief(n);
   const ReliefOctave octaves[] = {
       {2.5, 0.10f}, {7.0, 0.35f}, {25.0, 1.2f}, {90.0, 3.0f}};
@@ -49,12 +78,22 @@ void PaintMud(const PaintSpec& spec, Canvas* c) {
       Rgb color = Lerp(kMud, kSilt, 0.6f * Smoothstep(0.4f, 1.4f, silt[k]));
       color = Lerp(color, kAlgae, 0.55f * Smoothstep(0.3f, 1.2f, algae[k]));
       color = Lerp(color, kWetMud, Smoothstep(0.35f, 0.75f, wet[k]));
+      color = Lerp(color, kWetMud * 0.8f,
+                   0.45f * Smoothstep(0.9f, 1.25f, blotch[k]));
+      color = Lerp(color, kSilt, 0.35f * Smoothstep(-0.9f, -1.25f, blotch[k]));
       const float g = 0.05f * Grain(spec.seed, *c, i, j);
       // Wet mud is smoother and shinier: less relief contrast.
       const float r =
           1.0f + (relief[k] - 1.0f) *
                      (1.0f - 0.35f * Smoothstep(0.35f, 0.75f, wet[k]));
-      row[i] = color * (std::max(0.3f, 1.0f + bright[k] + g) * r);
+      float shade = std::max(0.3f, 1.0f + bright[k] + g) * r;
+      const float dried = Smoothstep(0.0f, 0.6f, dry[k]) *
+                          (1.0f - Smoothstep(0.15f, 0.4f, wet[k]));
+      if (dried > 0.0f) {
+        color = Lerp(color, kSilt, 0.35f * dried);
+        shade *= CrackShade(plates, c->X(i), c->Y(j), dried, texel);
+      }
+      row[i] = color * shade;
     }
   }
 }
@@ -163,6 +202,77 @@ void DrawTrack(Canvas* c, Rng& rng, const Eigen::Vector2d& start) {
   }
 }
 
+// Glasswort (Salicornia): a bushy clump of jointed succulent shoots, green
+// to red, standing up from the mud; side branches fork off each shoot.
+void DrawGlasswort(Canvas* c, Rng& rng, const Eigen::Vector2d& at,
+                   double radius) {
+  const Rgb green(0.070f, 0.160f, 0.040f), red(0.160f, 0.070f, 0.050f);
+  const float redness = static_cast<float>(std::pow(rng.Uniform(), 2.0));
+  const int shoots = 8 + static_cast<int>(0.02 * radius * radius);
+  for (int k = 0; k < shoots; ++k) {
+    Eigen::Vector2d d{rng.Normal(), rng.Normal()};
+    d *= 0.4 * radius;
+    if (d.norm() > radius) d *= radius / d.norm();
+    Blade shoot;
+    shoot.base = at + d;
+    shoot.angle = rng.Angle();
+    shoot.length = rng.Uniform(8.0, 22.0);
+    shoot.width = rng.Uniform(3.0, 5.0);
+    shoot.bend = 0.4 * rng.Normal();
+    shoot.profile = 1;
+    shoot.color = Jitter(
+        rng,
+        Lerp(green, red, redness + 0.3f * static_cast<float>(rng.Uniform())),
+        0.12, 0.04);
+    shoot.tip_color = Lerp(shoot.color, red, 0.4f);
+    shoot.base_shade = 0.7f;
+    shoot.midrib = 0.35f;
+    shoot.side_light = 0.25f;
+    shoot.veins = 0.3f;  // the joints
+    DrawBlade(c, shoot, kShadowDir * 2.5, 0.5f, 4.0f);
+    const Eigen::Vector2d dir(std::cos(shoot.angle), std::sin(shoot.angle));
+    for (int b = rng.Int(3); b > 0; --b) {
+      Blade branch = shoot;
+      branch.base = shoot.base + rng.Uniform(0.3, 0.7) * shoot.length * dir;
+      const double side = rng.Chance(0.5) ? 1.0 : -1.0;
+      branch.angle += side * rng.Uniform(0.5, 1.0);
+      branch.length *= rng.Uniform(0.3, 0.5);
+      branch.width *= 0.8;
+      DrawBlade(c, branch, kShadowDir * 2.0, 0.4f, 3.0f);
+    }
+  }
+}
+
+// Shell hash: broken cockle and periwinkle fragments washed together.
+void DrawShellHash(Canvas* c, Rng& rng, const Eigen::Vector2d& at,
+                   double radius) {
+  const int n = static_cast<int>(radius * radius * rng.Uniform(0.02, 0.05));
+  for (int k = 0; k < n; ++k) {
+    Eigen::Vector2d d{rng.Normal(), rng.Normal()};
+    d *= 0.45 * radius;
+    if (d.norm() > radius) d *= radius / d.norm();
+    const double r = rng.LogUniform(0.8, 3.5);
+    const Rgb color = Jitter(
+        rng,
+        rng.Chance(0.7) ? Rgb(0.36f, 0.34f, 0.30f) : Rgb(0.16f, 0.13f, 0.11f),
+        0.2, 0.06);
+    Canvas::BlobShape shadow{at + d + 0.4 * r * kShadowDir, r, r * 0.8,
+                             rng.Angle()};
+    c->Blob(shadow, 2.0f, [](Rgb& px, float cov, float, float, int, int) {
+      Darken(px, 0.35f * cov);
+    });
+    Canvas::BlobShape bit{at + d,
+                          r,
+                          r * rng.Uniform(0.4, 0.9),
+                          rng.Angle(),
+                          static_cast<float>(rng.Uniform(0.0, 0.3)),
+                          static_cast<float>(rng.Angle())};
+    c->Blob(bit, 1.0f, [&](Rgb& px, float cov, float x, float y, int, int) {
+      Over(px, color * (0.85f + 0.25f * (y - x)), cov);
+    });
+  }
+}
+
 void DrawWrack(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
   Blade stem;
   stem.base = at;
@@ -256,10 +366,26 @@ void PaintMarsh(const PaintSpec& spec, Canvas* c) {
     const Eigen::Vector2d center(x0 + 60.0, y0 + 60.0);
     const float density =
         0.5f + NoiseAt(center.x(), center.y(), 600.0, p, spec.seed + 40);
-    const int n = rng.Poisson(std::max(0.0f, 0.9f * density));
+    // Fiddler crabs: up to ~250 burrows per square metre.
+    const int n = rng.Poisson(std::max(0.0f, 2.0f * density));
     for (int k = 0; k < n; ++k) {
       DrawBurrow(c, rng, {x0 + rng.Uniform(0, 120), y0 + rng.Uniform(0, 120)});
     }
+  });
+  // Glasswort clumps and shell hash: sparse 3-15 cm items on the mud.
+  const SpriteField glasswort(300.0, p, 130.0, Hash(spec.seed, 305));
+  ForEachCell(glasswort, *c, [&](Rng& rng, double x0, double y0) {
+    if (!rng.Chance(0.5)) return;
+    const Eigen::Vector2d at{x0 + rng.Uniform(0, 300),
+                             y0 + rng.Uniform(0, 300)};
+    DrawGlasswort(c, rng, at, rng.LogUniform(15.0, 80.0));
+  });
+  const SpriteField hash(300.0, p, 80.0, Hash(spec.seed, 306));
+  ForEachCell(hash, *c, [&](Rng& rng, double x0, double y0) {
+    if (!rng.Chance(0.25)) return;
+    const Eigen::Vector2d at{x0 + rng.Uniform(0, 300),
+                             y0 + rng.Uniform(0, 300)};
+    DrawShellHash(c, rng, at, rng.LogUniform(15.0, 60.0));
   });
   const SpriteField tracks(600.0, p, 560.0, Hash(spec.seed, 304));
   ForEachCell(tracks, *c, [&](Rng& rng, double x0, double y0) {
@@ -269,7 +395,8 @@ void PaintMarsh(const PaintSpec& spec, Canvas* c) {
   });
   const SpriteField litter(150.0, p, 80.0, Hash(spec.seed, 302));
   ForEachCell(litter, *c, [&](Rng& rng, double x0, double y0) {
-    if (rng.Chance(0.35)) {
+    const int shells = rng.Poisson(1.2);  // ~50 periwinkles per m^2
+    for (int k = 0; k < shells; ++k) {
       DrawShell(c, rng, {x0 + rng.Uniform(0, 150), y0 + rng.Uniform(0, 150)});
     }
     const int n = rng.Poisson(0.6);

@@ -180,6 +180,74 @@ void DrawTwig(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
   }
 }
 
+// Moss cushion: a dense, granular green mound with a shaded rim.
+void DrawMoss(Canvas* c, Rng& rng, const Eigen::Vector2d& at, double radius,
+              double period_mm) {
+  const Rgb color = Jitter(
+      rng,
+      rng.Chance(0.6) ? Rgb(0.05f, 0.09f, 0.025f) : Rgb(0.09f, 0.12f, 0.035f),
+      0.15, 0.06);
+  const uint64_t grain = rng.Next();
+  Canvas::BlobShape shape{at,
+                          radius,
+                          radius * rng.Uniform(0.6, 0.95),
+                          rng.Angle(),
+                          static_cast<float>(rng.Uniform(0.05, 0.2)),
+                          static_cast<float>(rng.Angle()),
+                          static_cast<float>(rng.Uniform(0.05, 0.15)),
+                          static_cast<float>(rng.Angle())};
+  Canvas::BlobShape shadow = shape;
+  shadow.center += 0.15 * radius * kShadowDir;
+  c->Blob(shadow, 6.0f, [](Rgb& px, float cov, float, float, int, int) {
+    Darken(px, 0.45f * cov);
+  });
+  // Bobbly surface: 2-6 mm lumps, light from the upper left.
+  const double t = c->texel_mm();
+  c->Blob(shape, 2.0f, [&](Rgb& px, float cov, float x, float y, int i, int j) {
+    const float rho2 = std::min(1.0f, x * x + y * y);
+    const double wx = c->X(i), wy = c->Y(j);
+    const float lumps =
+        NoiseAt(wx, wy, std::max(2.5, 2.0 * t), period_mm, grain) +
+        0.6f * NoiseAt(wx, wy, 6.0, period_mm, grain + 1);
+    const float h = HashSigned(Hash(grain, c->GlobalI(i), c->GlobalJ(j)));
+    const float shade = (0.6f + 0.4f * std::sqrt(1.0f - rho2)) *
+                        (1.0f + 0.12f * (y - x)) *
+                        (1.0f + 0.22f * lumps + 0.15f * h);
+    Over(px, color * std::max(0.2f, shade), cov);
+  });
+}
+
+// Bark chip: a flat, fibrous, irregular piece with a dark edge.
+void DrawBark(Canvas* c, Rng& rng, const Eigen::Vector2d& at) {
+  const double len = rng.Uniform(15.0, 35.0);
+  const Rgb color = Jitter(
+      rng,
+      rng.Chance(0.5) ? Rgb(0.10f, 0.065f, 0.04f) : Rgb(0.16f, 0.12f, 0.085f),
+      0.15, 0.05);
+  const float freq = static_cast<float>(rng.Uniform(10.0, 18.0));
+  const float phase = static_cast<float>(rng.Angle());
+  Canvas::BlobShape shape{at,
+                          len,
+                          len * rng.Uniform(0.25, 0.5),
+                          rng.Angle(),
+                          static_cast<float>(rng.Uniform(0.05, 0.2)),
+                          static_cast<float>(rng.Angle()),
+                          static_cast<float>(rng.Uniform(0.05, 0.2)),
+                          static_cast<float>(rng.Angle())};
+  Canvas::BlobShape shadow = shape;
+  shadow.center += 2.0 * kShadowDir;
+  c->Blob(shadow, 4.0f, [](Rgb& px, float cov, float, float, int, int) {
+    Darken(px, 0.5f * cov);
+  });
+  c->Blob(shape, 1.0f, [&](Rgb& px, float cov, float x, float y, int, int) {
+    // Fibres along the long axis, darker towards the edge.
+    const float fibre = std::sin(freq * y + 2.0f * std::sin(3.0f * x) + phase);
+    const float shade = (1.0f + 0.2f * fibre * std::abs(fibre)) *
+                        (1.0f - 0.35f * Smoothstep(0.6f, 1.0f, x * x + y * y));
+    Over(px, color * shade, cov);
+  });
+}
+
 }  // namespace
 
 void PaintRandom(const PaintSpec& spec, Canvas* c) {
@@ -215,17 +283,37 @@ void PaintRandom(const PaintSpec& spec, Canvas* c) {
   ForEachCell(gravel, *c, [&](Rng& rng, double x0, double y0) {
     const int n = rng.Poisson(4.0);
     for (int k = 0; k < n; ++k) {
-      DrawStone(c, rng, {x0 + rng.Uniform(0, 40), y0 + rng.Uniform(0, 40)},
-                rng.LogUniform(1.5, 4.0));
+      // Draws in a fixed order (argument evaluation order is unspecified).
+      const Eigen::Vector2d at{x0 + rng.Uniform(0, 40), y0 + rng.Uniform(0, 40)};
+      DrawStone(c, rng, at, rng.LogUniform(1.5, 4.0));
     }
   });
   const SpriteField pebbles(100.0, p, 45.0, Hash(spec.seed, 403));
   ForEachCell(pebbles, *c, [&](Rng& rng, double x0, double y0) {
     const int n = rng.Poisson(2.2);
     for (int k = 0; k < n; ++k) {
-      DrawStone(c, rng, {x0 + rng.Uniform(0, 100), y0 + rng.Uniform(0, 100)},
-                rng.LogUniform(4.0, 20.0));
+      // Draws in a fixed order (argument evaluation order is unspecified).
+      const Eigen::Vector2d at{x0 + rng.Uniform(0, 100), y0 + rng.Uniform(0, 100)};
+      DrawStone(c, rng, at, rng.LogUniform(4.0, 20.0));
     }
+  });
+  // Sparse larger items (3-20 cm): moss cushions, big stones, bark chips.
+  const SpriteField large(400.0, p, 190.0, Hash(spec.seed, 405));
+  ForEachCell(large, *c, [&](Rng& rng, double x0, double y0) {
+    const auto at = [&] {
+      return Eigen::Vector2d{x0 + rng.Uniform(0, 400),
+                             y0 + rng.Uniform(0, 400)};
+    };
+    if (rng.Chance(0.35)) {
+      const Eigen::Vector2d moss = at();
+      DrawMoss(c, rng, moss, rng.LogUniform(20.0, 100.0), p);
+    }
+    if (rng.Chance(0.3)) {
+      const Eigen::Vector2d stone = at();
+      DrawStone(c, rng, stone, rng.LogUniform(20.0, 45.0));
+    }
+    const int bark = rng.Poisson(0.4);
+    for (int k = 0; k < bark; ++k) DrawBark(c, rng, at());
   });
   const SpriteField top(100.0, p, 75.0, Hash(spec.seed, 404));
   ForEachCell(top, *c, [&](Rng& rng, double x0, double y0) {
