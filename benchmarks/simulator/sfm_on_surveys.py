@@ -98,6 +98,14 @@ def score(dcslam, dataset, sparse, num_images, patch_m, log):
              os.path.join(dataset, "groundtruth", "sparse_cam2"),
              "--output_path", cmp_file], log)
         cmp = json.load(open(cmp_file))
+        if not cmp["aligned"]:
+            # No consistent Sim3 at the default inlier threshold (the model
+            # is folded or collapsed): fit loosely to still report its error.
+            run([dcslam, "model_comparer", "--input_path", model,
+                 "--reference_path", os.path.join(dataset, "groundtruth", "sparse_cam2"),
+                 "--Comparison.max_error_fraction", "0.5",
+                 "--output_path", cmp_file], log)
+            cmp = dict(json.load(open(cmp_file)), aligned=False)
         models.append({"model": name, "num_images": stats["num_images"],
                        "num_points3D": stats["num_points3D"],
                        "position_rmse_m": cmp["position_rmse_m"],

@@ -50,16 +50,18 @@ void ApplySurveyPreset(const std::string& preset, const std::string& scene,
     rig.doc_rate_hz = 4.0;
     o->orb_stats_every = 5;
   } else if (preset == "small") {
-    // Benchmarks: a 6 x 6 m patch with about 300 documentation images, so
-    // stock COLMAP (exhaustive matching) finishes in about an hour.
+    // Benchmarks: a 6 x 6 m patch with about 200 documentation images, so
+    // stock COLMAP's exhaustive matching (~0.16 s per pair measured on
+    // these feature-rich images) finishes in about an hour on 2 cores.
+    // A higher rig and wider passes than the paper's keep the count down.
     o->scene.patch_size_x_m = 6.0;
     o->scene.patch_size_y_m = 6.0;
     o->scene.tags.tag_size_m = 0.16;
-    path.pass_spacing_m = 1.2;
-    path.lead_m = 0.6;
-    path.speed_mps = 0.9;
-    path.turn_speed_mps = 0.5;
-    path.height_m = 1.4;
+    path.pass_spacing_m = 1.5;
+    path.lead_m = 0.4;
+    path.speed_mps = 1.1;
+    path.turn_speed_mps = 0.8;
+    path.height_m = 1.6;
     rig.loc_width = 1280;
     rig.loc_height = 720;
     rig.loc_rate_hz = 30.0;
