@@ -1,6 +1,7 @@
 #include "colmap_ext/util/option_manager.h"
 
 #include <algorithm>
+#include <charconv>
 #include <boost/program_options.hpp>
 #include <fstream>
 #include <iomanip>
@@ -26,6 +27,14 @@ std::string ValueToString(const T& v) {
 template <>
 std::string ValueToString(const bool& v) {
   return v ? "1" : "0";
+}
+// Shortest text that reads back as the same double ("1.1", not
+// "1.1000000000000001"), so help and INI files stay readable and exact.
+template <>
+std::string ValueToString(const double& v) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
+  return std::string(buffer, result.ptr);
 }
 
 }  // namespace
