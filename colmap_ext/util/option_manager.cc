@@ -1,7 +1,6 @@
 #include "colmap_ext/util/option_manager.h"
 
 #include <algorithm>
-#include <charconv>
 #include <boost/program_options.hpp>
 #include <fstream>
 #include <iomanip>
@@ -12,6 +11,7 @@
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
 
 namespace po = boost::program_options;
 
@@ -28,13 +28,10 @@ template <>
 std::string ValueToString(const bool& v) {
   return v ? "1" : "0";
 }
-// Shortest text that reads back as the same double ("1.1", not
-// "1.1000000000000001"), so help and INI files stay readable and exact.
+// Help and INI files stay readable and exact.
 template <>
 std::string ValueToString(const double& v) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
-  return std::string(buffer, result.ptr);
+  return FormatDouble(v);
 }
 
 }  // namespace

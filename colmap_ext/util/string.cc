@@ -1,6 +1,7 @@
 #include "colmap_ext/util/string.h"
 
 #include <cerrno>
+#include <charconv>
 #include <cstdlib>
 
 namespace dcslam {
@@ -56,6 +57,12 @@ bool ParseInt64(const std::string& s, int64_t* value) {
   if (end != t.c_str() + t.size() || errno == ERANGE) return false;
   *value = static_cast<int64_t>(v);
   return true;
+}
+
+std::string FormatDouble(double value) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
 }
 
 }  // namespace dcslam

@@ -14,6 +14,9 @@ bool EndsWith(const std::string& s, const std::string& suffix);
 // Strict numeric parsing: the whole string must be a number. Return false
 // on failure instead of throwing, so callers can name the file and line.
 bool ParseDouble(const std::string& s, double* value);
+// Shortest text that reads back as exactly the same double ("1.1", not
+// "1.1000000000000001").
+std::string FormatDouble(double value);
 bool ParseInt64(const std::string& s, int64_t* value);
 
 }  // namespace dcslam

@@ -34,3 +34,19 @@ TEST(String, TrimAndAffixes) {
 
 }  // namespace
 }  // namespace dcslam
+
+namespace dcslam {
+namespace {
+
+TEST(String, FormatDoubleIsShortestAndExact) {
+  EXPECT_EQ(FormatDouble(1.1), "1.1");
+  EXPECT_EQ(FormatDouble(0.3), "0.3");
+  for (const double v : {0.1 + 0.2, 1e-17, 123456.789, -2.5e300}) {
+    double back = 0.0;
+    ASSERT_TRUE(ParseDouble(FormatDouble(v), &back));
+    EXPECT_EQ(back, v);
+  }
+}
+
+}  // namespace
+}  // namespace dcslam

@@ -1,7 +1,6 @@
 #include "importers/simulator/survey_output.h"
 
 #include <algorithm>
-#include <charconv>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -11,6 +10,7 @@
 #include "colmap_ext/scene/reconstruction_io.h"
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/file.h"
+#include "colmap_ext/util/string.h"
 #include "importers/dataset/dataset_files.h"
 #include "importers/dataset/sensor_config.h"
 #include "importers/simulator/procedural.h"
@@ -37,12 +37,7 @@ std::string CamDir(const std::string& root, int camera) {
   return JoinPaths(root, "cam" + std::to_string(camera));
 }
 
-// Shortest text that reads back as exactly the same double.
-std::string Num(double v) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), v);
-  return std::string(buffer, result.ptr);
-}
+std::string Num(double v) { return FormatDouble(v); }
 
 std::vector<TimedPose> Poses(const std::vector<int64_t>& stamps,
                              const std::vector<int64_t>& true_times,
