@@ -1,2 +1,8 @@
+add_subdirectory(features)
+add_subdirectory(bow)
+add_subdirectory(optimization)
+add_subdirectory(map)
+add_subdirectory(matching)
+add_subdirectory(localization)
 add_subdirectory(gcp)
 add_subdirectory(exe)

@@ -23,3 +23,14 @@ dcslam_add_test(NAME simulator_survey_check_test
                      ${OpenCV_LIBS}
                 LABELS integration TIMEOUT 300 FIXTURES_REQUIRED tiny_survey
                 ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY})
+dcslam_add_test(NAME localization_mapper_test
+                SRCS localization_mapper_test.cc
+                DEPS dcslam_localization dcslam_trajectory_eval dcslam_dataset
+                     ${OpenCV_LIBS}
+                LABELS integration TIMEOUT 900 FIXTURES_REQUIRED tiny_survey
+                ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY})
+dcslam_add_test(NAME localization_cli_test SRCS localization_cli_test.cc
+                DEPS dcslam_database dcslam_reconstruction dcslam_dataset
+                     dcslam_util
+                LABELS integration TIMEOUT 600 FIXTURES_REQUIRED tiny_survey
+                ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY})

@@ -206,11 +206,14 @@ class Database {
   void WriteKeypoints(image_t image_id, const FeatureKeypointsBlob& keypoints);
   FeatureKeypointsBlob ReadKeypoints(image_t image_id) const;
   bool ExistsKeypoints(image_t image_id) const;
+  // No-op if the image has none (a rerun with --overwrite replaces them).
+  void DeleteKeypoints(image_t image_id);
   size_t NumKeypoints() const;  // Sum over images.
   void WriteDescriptors(image_t image_id,
                         const FeatureDescriptorsBlob& descriptors);
   FeatureDescriptorsBlob ReadDescriptors(image_t image_id) const;
   bool ExistsDescriptors(image_t image_id) const;
+  void DeleteDescriptors(image_t image_id);
   size_t NumDescriptors() const;  // Sum over images.
 
   // Raw matches; columns follow the (image_id1, image_id2) argument order.

@@ -88,6 +88,22 @@ bool Database::ExistsKeypoints(image_t image_id) const {
       "looking up keypoints of image " + std::to_string(image_id));
 }
 
+void Database::DeleteKeypoints(image_t image_id) {
+  auto stmt =
+      Prepare("DELETE FROM keypoints WHERE image_id = ?",
+              "deleting keypoints of image " + std::to_string(image_id));
+  stmt.BindInt64(1, image_id);
+  stmt.Run();
+}
+
+void Database::DeleteDescriptors(image_t image_id) {
+  auto stmt =
+      Prepare("DELETE FROM descriptors WHERE image_id = ?",
+              "deleting descriptors of image " + std::to_string(image_id));
+  stmt.BindInt64(1, image_id);
+  stmt.Run();
+}
+
 size_t Database::NumKeypoints() const {
   return QueryCount("SELECT IFNULL(SUM(rows), 0) FROM keypoints",
                     "counting keypoints");

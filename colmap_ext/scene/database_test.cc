@@ -170,6 +170,17 @@ TEST(Database, KeypointsAndDescriptorsKeepTheirWidth) {
   EXPECT_TRUE(db.ExistsDescriptors(ids[1]));
   EXPECT_FALSE(db.ExistsDescriptors(ids[2]));
   EXPECT_EQ(db.NumDescriptors(), 101u);
+
+  // Replacing features (a rerun with --overwrite) deletes the old rows.
+  db.DeleteKeypoints(ids[0]);
+  db.DeleteDescriptors(ids[0]);
+  db.DeleteKeypoints(ids[0]);  // No-op.
+  EXPECT_FALSE(db.ExistsKeypoints(ids[0]));
+  EXPECT_FALSE(db.ExistsDescriptors(ids[0]));
+  EXPECT_EQ(db.NumDescriptors(), 51u);
+  db.WriteKeypoints(ids[0], RandomKeypoints(7, 4));
+  EXPECT_EQ(db.ReadKeypoints(ids[0]).rows(), 7);
+  db.WriteDescriptors(ids[0], orb);
   RawDb raw(dir.File("db.db"));
   EXPECT_EQ(raw.One("SELECT rows, cols, length(data) FROM descriptors WHERE "
                     "image_id=" +

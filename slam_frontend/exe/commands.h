@@ -6,11 +6,13 @@ namespace dcslam {
 
 int RunDatabaseCreator(int argc, char** argv);
 int RunDatasetValidator(int argc, char** argv);
+int RunLocalizationMapperCommand(int argc, char** argv);
 int RunModelAnalyzer(int argc, char** argv);
 int RunModelComparer(int argc, char** argv);
 int RunModelConverter(int argc, char** argv);
 int RunSimulateSurvey(int argc, char** argv);
 int RunSyntheticDatabase(int argc, char** argv);
 int RunTrajectoryEvaluator(int argc, char** argv);
+int RunVocabularyBuilder(int argc, char** argv);
 
 }  // namespace dcslam

@@ -22,6 +22,8 @@ const std::vector<Command>& Commands() {
        "create an empty COLMAP 3.8 database with DC-SLAM's tables"},
       {"dataset_validator", dcslam::RunDatasetValidator,
        "check a dataset folder and summarize its cameras"},
+      {"localization_mapper", dcslam::RunLocalizationMapperCommand,
+       "stereo SLAM on the localization camera: trajectory, keyframe model"},
       {"model_analyzer", dcslam::RunModelAnalyzer,
        "print statistics of a COLMAP sparse model"},
       {"model_comparer", dcslam::RunModelComparer,
@@ -34,6 +36,8 @@ const std::vector<Command>& Commands() {
        "write a synthetic scene as a COLMAP database plus its true model"},
       {"trajectory_evaluator", dcslam::RunTrajectoryEvaluator,
        "ATE/RPE of a TUM trajectory against a reference (evo conventions)"},
+      {"vocabulary_builder", dcslam::RunVocabularyBuilder,
+       "train a bag-of-words vocabulary of ORB features from images"},
   };
   return commands;
 }

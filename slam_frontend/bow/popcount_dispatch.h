@@ -1,0 +1,13 @@
+// DCSLAM_POPCOUNT_CLONES before a function compiles it twice on x86-64, with
+// and without the popcnt instruction, and picks one when the program loads:
+// the default (x86-64 baseline) build otherwise calls a slow libgcc popcount
+// in every HammingDistance.
+#pragma once
+
+#if defined(__x86_64__) && defined(__GNUC__) && \
+    (!defined(__clang__) || __clang_major__ >= 14)
+#define DCSLAM_POPCOUNT_CLONES \
+  __attribute__((target_clones("popcnt", "default")))
+#else
+#define DCSLAM_POPCOUNT_CLONES
+#endif
