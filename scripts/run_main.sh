@@ -5,9 +5,11 @@
 #   1. dcslam simulates a tiny dual-camera lawn survey (stereo localization +
 #      downward documentation camera, AprilTag GCPs, exact ground truth),
 #   2. dcslam validates it as a dataset,
-#   3. stock COLMAP (CPU SIFT, sequential matching, mapper) reconstructs the
+#   3. the localization SLAM maps the stereo camera (dcslam
+#      localization_mapper) and its trajectory is scored against the truth,
+#   4. stock COLMAP (CPU SIFT, sequential matching, mapper) reconstructs the
 #      documentation images and is scored against the truth,
-#   4. COLMAP interop: a synthetic survey written by dcslam as a COLMAP
+#   5. COLMAP interop: a synthetic survey written by dcslam as a COLMAP
 #      database is reconstructed by `colmap mapper` and compared.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,10 +27,18 @@ if [ ! -f "$DATASET/groundtruth/truth.yaml" ]; then
 fi
 # 2.
 "$DCSLAM" dataset_validator --dataset_path "$DATASET" --workspace_path "$WS"
-# 3.
+# 3. The main job is repeatable: it replaces its own earlier outputs.
+"$DCSLAM" localization_mapper --dataset_path "$DATASET" --workspace_path "$WS" \
+  --overwrite 1
+"$DCSLAM" trajectory_evaluator \
+  --estimate_path "$WS/localization/trajectory.txt" \
+  --reference_path "$DATASET/groundtruth/cam0.txt" \
+  --output_path "$WS/reports/localization_accuracy.json" > /dev/null
+python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print("localization ATE RMSE %.1f mm over %.2f m (%.3f%% of path)" % (1e3*r["ate_translation_m"]["rmse"], r["path_length_m"], r["ate_rmse_percent_of_path"]))' "$WS/reports/localization_accuracy.json"
+# 4.
 python3 benchmarks/simulator/sfm_on_surveys.py --dataset_path "$DATASET" \
   --output_path "$WS/colmap_sfm" --matcher sequential --dcslam "$DCSLAM"
-# 4. The camera is calibrated (prior focal length): keep intrinsics fixed,
+# 5. The camera is calibrated (prior focal length): keep intrinsics fixed,
 # as refining them on a near-planar downward survey trades focal length
 # against height.
 SYN="$WS/synthetic"
@@ -45,6 +55,8 @@ colmap mapper --database_path "$SYN/database.db" --image_path "$SYN/images" \
   --output_path "$SYN/reports/model_comparer.json" > /dev/null
 echo "Main job done."
 echo "  survey:        $DATASET (report: $DATASET/reports/simulate_survey.json)"
+echo "  localization:  $WS/localization/trajectory.txt (report: $WS/reports/localization_mapper.json, accuracy: $WS/reports/localization_accuracy.json)"
 echo "  COLMAP on it:  $WS/colmap_sfm/summary.json"
 echo "  interop check: $SYN/reports/model_comparer.json"
+echo "Open the localization keyframes with: colmap gui --database_path $WS/database.db --image_path $DATASET --import_path $WS/localization/sparse/0"
 echo "Open COLMAP's model with: colmap gui --database_path $WS/colmap_sfm/lawn_seed1/colmap/database.db --image_path $DATASET --import_path $WS/colmap_sfm/lawn_seed1/colmap/sparse/0"

@@ -14,3 +14,5 @@ target_compile_definitions(dcslam_localization PRIVATE
 
 dcslam_add_test(NAME localization_input_test SRCS localization_input_test.cc
                 DEPS dcslam_localization)
+
+dcslam_add_test(NAME localization_loop_closer_test SRCS loop_closer_test.cc DEPS dcslam_localization)

@@ -1,5 +1,6 @@
 #include "slam_frontend/localization/frame_builder.h"
 
+#include <future>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -9,8 +10,12 @@ namespace dcslam {
 
 FrameBuilder::FrameBuilder(std::shared_ptr<const SlamCamera> camera,
                            const OrbExtractorOptions& extractor,
-                           const StereoMatcherOptions& stereo)
-    : camera_(std::move(camera)), extractor_(extractor), stereo_(stereo) {
+                           const StereoMatcherOptions& stereo,
+                           bool parallel_stereo)
+    : camera_(std::move(camera)),
+      extractor_(extractor),
+      stereo_(stereo),
+      parallel_stereo_(parallel_stereo) {
   stereo_.Check();
 }
 
@@ -58,9 +63,18 @@ SlamFrame FrameBuilder::Build(uint64_t index, int64_t timestamp_ns,
     return frame;
   }
   Timer extraction;
-  OrbFeatures left_features = extractor_.Extract(left);
   OrbFeatures right_features;
-  if (!right.empty()) right_features = extractor_.Extract(right);
+  std::future<OrbFeatures> right_future;
+  if (!right.empty() && parallel_stereo_) {
+    right_future = std::async(std::launch::async,
+                              [&] { return extractor_.Extract(right); });
+  }
+  OrbFeatures left_features = extractor_.Extract(left);
+  if (right_future.valid()) {
+    right_features = right_future.get();
+  } else if (!right.empty()) {
+    right_features = extractor_.Extract(right);
+  }
   if (timer) timer->Add("extraction", extraction.ElapsedMs());
 
   Timer stereo;

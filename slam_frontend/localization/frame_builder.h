@@ -23,9 +23,11 @@ struct StereoImagePair {
 
 class FrameBuilder {
  public:
+  // `parallel_stereo` extracts the right image in a second thread.
   FrameBuilder(std::shared_ptr<const SlamCamera> camera,
                const OrbExtractorOptions& extractor,
-               const StereoMatcherOptions& stereo);
+               const StereoMatcherOptions& stereo,
+               bool parallel_stereo = false);
 
   // Thread-compatible: one builder per thread, or serialize calls.
   SlamFrame Build(uint64_t index, const StereoImagePair& pair,
@@ -44,6 +46,7 @@ class FrameBuilder {
   std::shared_ptr<const SlamCamera> camera_;
   OrbExtractor extractor_;
   StereoMatcherOptions stereo_;
+  bool parallel_stereo_;
 };
 
 }  // namespace dcslam

@@ -101,7 +101,8 @@ LocalizationRun RunLocalizationMapper(
       [&loop](std::shared_ptr<Keyframe> kf) { loop.InsertKeyframe(kf); },
       [&loop](uint64_t id) { loop.EraseKeyframe(id); });
   Tracker tracker(options.tracking, run.map.get(), &vocabulary, &mapper);
-  const FrameBuilder builder(camera, options.extractor, options.stereo);
+  const FrameBuilder builder(camera, options.extractor, options.stereo,
+                             /*parallel_stereo=*/!options.deterministic);
   StageTimer timer;
   std::unique_ptr<ProgressReporter> progress;
   if (options.show_progress) {
@@ -211,6 +212,13 @@ LocalizationRun RunLocalizationMapper(
   loop_json["num_global_bundle_adjustments"] =
       loops.num_global_bundle_adjustments;
   run.report["loop_closing"] = loop_json;
+  const KeyframeDecisionStats& decisions = tracker.keyframe_stats();
+  Json decisions_json = Json::Object();
+  decisions_json["interval"] = decisions.interval;
+  decisions_json["weak_tracking"] = decisions.weak_tracking;
+  decisions_json["close_points"] = decisions.close_points;
+  decisions_json["refused_busy"] = decisions.refused_busy;
+  run.report["keyframe_decisions"] = decisions_json;
   return run;
 }
 

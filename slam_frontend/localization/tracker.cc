@@ -212,7 +212,7 @@ void Tracker::CreateStereoLandmarks(Keyframe* keyframe, int min_points) {
 
 // ORB-SLAM2's NeedNewKeyFrame for stereo, with the close-point counts
 // taken relative to the feature budget.
-bool Tracker::NeedNewKeyframe() const {
+bool Tracker::NeedNewKeyframe() {
   if (reference_keyframe_ == nullptr) return false;
   const uint64_t since = current_.index - last_keyframe_frame_index_;
   const bool idle = sink_->IsIdle();
@@ -248,9 +248,21 @@ bool Tracker::NeedNewKeyframe() const {
   const bool c2 = (num_inliers_ < reference_matches * ratio || need_close) &&
                   num_inliers_ > 15;
   if (!((c1a || c1b || c1c) && c2)) return false;
-  if (idle) return true;
-  sink_->InterruptBundleAdjustment();
-  return sink_->NumQueued() < options_.max_queued_keyframes;
+  if (!idle) {
+    sink_->InterruptBundleAdjustment();
+    if (sink_->NumQueued() >= options_.max_queued_keyframes) {
+      keyframe_stats_.refused_busy++;
+      return false;
+    }
+  }
+  if (c1a) {
+    keyframe_stats_.interval++;
+  } else if (num_inliers_ < reference_matches * ratio) {
+    keyframe_stats_.weak_tracking++;
+  } else {
+    keyframe_stats_.close_points++;
+  }
+  return true;
 }
 
 void Tracker::CreateKeyframe() {

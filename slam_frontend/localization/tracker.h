@@ -59,6 +59,14 @@ struct TrackerOptions {
 
 enum class TrackingState { kNotInitialized, kOk, kLost };
 
+// Why keyframes were taken (for the report).
+struct KeyframeDecisionStats {
+  int interval = 0;       // Longest allowed span without one.
+  int weak_tracking = 0;  // Few inliers relative to the reference.
+  int close_points = 0;   // Too few close stereo points tracked.
+  int refused_busy = 0;   // Wanted, but local mapping was saturated.
+};
+
 // What tracking concluded for one frame (one trajectory record).
 struct TrackingResult {
   bool tracked = false;
@@ -92,6 +100,9 @@ class Tracker {
 
   TrackingState state() const { return state_; }
   int current_submap() const { return submap_id_; }
+  const KeyframeDecisionStats& keyframe_stats() const {
+    return keyframe_stats_;
+  }
 
  private:
   bool InitializeSubMap(SlamFrame* frame, bool first);
@@ -103,7 +114,7 @@ class Tracker {
   void SearchLocalLandmarks();
   int OptimizeCurrentPose();
   int DiscardOutliers();
-  bool NeedNewKeyframe() const;
+  bool NeedNewKeyframe();
   void CreateKeyframe();
   void CreateStereoLandmarks(Keyframe* keyframe, int min_points);
   void ComputeBow(FrameFeatures* features) const;
@@ -139,6 +150,7 @@ class Tracker {
   std::vector<std::shared_ptr<Keyframe>> local_keyframes_;
   std::vector<std::shared_ptr<Landmark>> local_landmarks_;
   int num_inliers_ = 0;
+  KeyframeDecisionStats keyframe_stats_;
 };
 
 }  // namespace dcslam
