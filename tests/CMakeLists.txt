@@ -30,7 +30,7 @@ dcslam_add_test(NAME localization_mapper_test
                 LABELS integration TIMEOUT 900 FIXTURES_REQUIRED tiny_survey
                 ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY})
 dcslam_add_test(NAME localization_cli_test SRCS localization_cli_test.cc
-                DEPS dcslam_database dcslam_reconstruction dcslam_dataset
-                     dcslam_util
+                DEPS dcslam_localization dcslam_database dcslam_reconstruction
+                     dcslam_dataset dcslam_util
                 LABELS integration TIMEOUT 600 FIXTURES_REQUIRED tiny_survey
                 ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY})

@@ -11,6 +11,7 @@
 #include "colmap_ext/util/json.h"
 #include "colmap_ext/util/testing.h"
 #include "importers/dataset/dataset_files.h"
+#include "slam_frontend/localization/localization_output.h"
 
 namespace dcslam {
 namespace {
@@ -60,6 +61,19 @@ TEST(LocalizationCli, WritesWorkspaceOutputs) {
   }
   EXPECT_EQ(database.ReadTrajectory("localization").size(),
             static_cast<size_t>(report.at("num_frames").AsInt()));
+
+  // The documentation stages read the trajectory back from the database.
+  const Trajectory trajectory =
+      ReadLocalizationTrajectory(workspace + "/database.db");
+  EXPECT_EQ(static_cast<int64_t>(trajectory.size()),
+            report.at("num_tracked").AsInt());
+  Rigid3d mid;
+  const int64_t t_mid = (poses[10].timestamp_ns + poses[11].timestamp_ns) / 2;
+  ASSERT_TRUE(trajectory.Interpolate(t_mid, &mid));
+  EXPECT_LT((mid.translation - 0.5 * (poses[10].world_from_cam.translation +
+                                      poses[11].world_from_cam.translation))
+                .norm(),
+            1e-6);
 
   // A second run refuses to replace the outputs.
   ASSERT_NE(RunShell(command, &out), 0);

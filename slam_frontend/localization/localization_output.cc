@@ -176,6 +176,8 @@ Json WriteLocalizationOutputs(const Workspace& workspace,
     poses.push_back(pose);
   }
   database.WriteTrajectory(kTrajectoryName, poses);
+  database.WriteMetadata("localization_submaps",
+                         run.report.at("submaps").Dump(0));
   transaction.Commit();
 
   // One model per frame group, the root's first.
@@ -204,6 +206,29 @@ Json WriteLocalizationOutputs(const Workspace& workspace,
   report["trajectory_path"] = workspace.LocalizationTrajectoryPath();
   report["database_path"] = workspace.DatabasePath();
   return report;
+}
+
+Trajectory ReadLocalizationTrajectory(const std::string& database_path) {
+  const Database database(database_path, OpenMode::kReadOnly);
+  const std::vector<DatabaseTrajectoryPose> rows =
+      database.ReadTrajectory(kTrajectoryName);
+  DCSLAM_CHECK(!rows.empty(), database_path
+                                  << ": no localization trajectory (run "
+                                     "dcslam localization_mapper first)");
+  Trajectory trajectory;
+  bool gap = false;
+  for (const DatabaseTrajectoryPose& row : rows) {
+    if (row.status == TrackingStatus::kLost) {
+      gap = !trajectory.empty();
+      continue;
+    }
+    const Rigid3d world_from_cam(
+        Eigen::Quaterniond(row.qvec(0), row.qvec(1), row.qvec(2), row.qvec(3)),
+        row.tvec);
+    trajectory.Add(row.timestamp_ns, world_from_cam, gap);
+    gap = false;
+  }
+  return trajectory;
 }
 
 }  // namespace dcslam

@@ -26,6 +26,11 @@ Reconstruction KeyframeModel(const Map& map, int frame_group,
                              const std::map<uint64_t, image_t>& image_ids,
                              const std::map<uint64_t, std::string>& names);
 
+// The localization trajectory the documentation stages use, from the
+// workspace database: tracked frames only, with a break after every lost
+// span so nothing is interpolated across it. Throws if there is none.
+Trajectory ReadLocalizationTrajectory(const std::string& database_path);
+
 // Returns run.report extended with what was written.
 Json WriteLocalizationOutputs(const Workspace& workspace,
                               const Dataset& dataset,

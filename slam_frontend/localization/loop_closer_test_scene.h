@@ -122,7 +122,7 @@ struct SceneOptions {
   double pixel_noise = 0.3;  // Times the level's scale.
   int max_observation_flips = 3;
   double associated_fraction = 0.9;
-  double landmark_noise_m = 0.01;
+  double landmark_noise_m = 0.005;
   // Odometry error per keyframe step: yaw about the camera, and the step's
   // length scaled by (1 + drift_scale).
   double drift_yaw_deg_per_step = 0.0;
