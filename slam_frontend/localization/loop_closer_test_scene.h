@@ -3,8 +3,8 @@
 // band of 3D points; its estimate drifts like a real odometry (a small yaw
 // and scale error per keyframe step, so the map stays locally consistent
 // while the error accumulates). Landmarks follow a tracker's rule: a point
-// keeps its landmark while it is seen by consecutive keyframes of one
-// segment, and gets a new (duplicate) one when it comes back into view.
+// keeps its landmark while one of the last two keyframes of its segment saw
+// it, and gets a new (duplicate) one when it comes back into view later.
 //
 // Descriptors come from a 3-level tree of centres (10 x 10 x 10 leaves), so a
 // vocabulary trained in the test quantizes a point's observations to one
@@ -182,7 +182,14 @@ class LoopScene {
   const std::vector<Rigid3d>& truth() const { return truth_; }
   const std::vector<Rigid3d>& initial_estimates() const { return estimates_; }
   const std::vector<KeyframeSpec>& specs() const { return specs_; }
-  int num_landmarks_created() const { return num_landmarks_created_; }
+  // Every landmark the scene created (also those fused or erased since),
+  // and the scene point of each.
+  const std::vector<std::shared_ptr<Landmark>>& created_landmarks() const {
+    return created_landmarks_;
+  }
+  int PointOf(size_t created_index) const {
+    return landmark_points_[created_index];
+  }
 
  private:
   void MakePoints() {
@@ -365,8 +372,9 @@ class LoopScene {
     for (const Track& track : tracks) {
       track.landmark->UpdateDescriptor();
       track.landmark->UpdateNormalAndDepth();
+      created_landmarks_.push_back(track.landmark);
+      landmark_points_.push_back(track.point);
     }
-    num_landmarks_created_ = static_cast<int>(tracks.size());
   }
 
   SceneOptions options_;
@@ -380,7 +388,8 @@ class LoopScene {
   std::vector<std::shared_ptr<FrameFeatures>> features_;
   std::vector<std::vector<int>> feature_truth_;
   std::vector<std::shared_ptr<Keyframe>> keyframes_;
-  int num_landmarks_created_ = 0;
+  std::vector<std::shared_ptr<Landmark>> created_landmarks_;
+  std::vector<int> landmark_points_;
 };
 
 // Keyframes every `step_deg` from `from_deg` up to `to_deg` (inclusive).

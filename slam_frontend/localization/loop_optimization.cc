@@ -94,6 +94,16 @@ void LoopCloser::OptimizeEssentialGraph(
     edges.push_back(edge);
     links.emplace_back(a, b);
   };
+  // The loop's new links first: they carry the corrected relative poses,
+  // and a pair is only added once.
+  for (const auto& [id, others] : new_links) {
+    if (!g.index.count(id)) continue;
+    for (uint64_t other : others) {
+      if (g.index.count(other)) {
+        add_edge(g.index.at(id), g.index.at(other), true);
+      }
+    }
+  }
   for (size_t i = 0; i < n; ++i) {
     Keyframe* kf = g.keyframes[i].get();
     const uint32_t a = static_cast<uint32_t>(i);
@@ -109,14 +119,6 @@ void LoopCloser::OptimizeEssentialGraph(
         add_edge(a, g.index.at(other->id()), false);
     }
   }
-  for (const auto& [id, others] : new_links) {
-    if (!g.index.count(id)) continue;
-    for (uint64_t other : others) {
-      if (g.index.count(other)) {
-        add_edge(g.index.at(id), g.index.at(other), true);
-      }
-    }
-  }
   for (const auto& [a, b] : SubMapTies(*map_, g)) add_edge(a, b, false);
 
   std::vector<char> fixed(n, 0);
@@ -127,7 +129,6 @@ void LoopCloser::OptimizeEssentialGraph(
   if (edges.empty()) return;
   OptimizePoseGraph(edges, fixed, options_.pose_graph, &poses);
 
-  std::unordered_map<uint64_t, uint32_t> moved;
   for (size_t i = 0; i < n; ++i) g.keyframes[i]->cam_from_world = poses[i];
   for (const auto& landmark : map_->Landmarks()) {
     Keyframe* reference = landmark->reference_keyframe;

@@ -84,15 +84,13 @@ void Keyframe::UpdateConnections(int min_weight) {
   SortConnections();
   if (!has_been_connected_ && id_ != 0 && parent_ == nullptr) {
     // The first connection defines the spanning tree (ORB-SLAM2).
-    const Keyframe* first = ordered_connections_.front().first;
+    // Older keyframes of the same sub-map only: the tree never gets a cycle,
+    // and a sub-map's first keyframe stays its root.
     for (const auto& [kf, weight] : ordered_connections_) {
-      if (kf->submap_id() == submap_id_) {
-        first = kf;
+      if (kf->submap_id() == submap_id_ && kf->id() < id_) {
+        SetParent(kf->shared_from_this());
         break;
       }
-    }
-    if (first->submap_id() == submap_id_) {
-      SetParent(const_cast<Keyframe*>(first)->shared_from_this());
     }
   }
   has_been_connected_ = true;
