@@ -1,6 +1,7 @@
 add_subdirectory(features)
 add_subdirectory(bow)
 add_subdirectory(optimization)
+add_subdirectory(solvers)
 add_subdirectory(map)
 add_subdirectory(matching)
 add_subdirectory(localization)
