@@ -4,8 +4,10 @@
 // in every HammingDistance.
 #pragma once
 
-#if defined(__x86_64__) && defined(__GNUC__) && \
-    (!defined(__clang__) || __clang_major__ >= 14)
+// ThreadSanitizer starts after ifunc resolvers run, so no clones under it.
+#if defined(__x86_64__) && defined(__GNUC__) &&       \
+    (!defined(__clang__) || __clang_major__ >= 14) && \
+    !defined(__SANITIZE_THREAD__)
 #define DCSLAM_POPCOUNT_CLONES \
   __attribute__((target_clones("popcnt", "default")))
 #else

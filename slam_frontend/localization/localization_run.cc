@@ -148,6 +148,7 @@ LocalizationRun RunLocalizationMapper(
         mapper.Run();
       } catch (...) {
         mapping_error = std::current_exception();
+        queue.Close();  // Stop early rather than track to the end.
       }
     });
     std::thread loop_thread([&] {
@@ -155,6 +156,7 @@ LocalizationRun RunLocalizationMapper(
         loop.Run();
       } catch (...) {
         loop_error = std::current_exception();
+        queue.Close();
       }
     });
     std::thread builder_thread([&] {

@@ -113,11 +113,12 @@ class LoopCloser {
   void FuseLoopLandmarks(const std::vector<Keyframe*>& keyframes,
                          const std::map<uint64_t, Rigid3d>& corrected,
                          const Candidate& loop);
+  // `corrected_by`: landmark id -> keyframe whose correction moved it.
   void OptimizeEssentialGraph(
       int frame_group, Keyframe* fixed,
       const std::map<uint64_t, Rigid3d>& original,
-      const std::map<uint64_t, Rigid3d>& corrected,
-      const std::map<uint64_t, std::set<uint64_t>>& new_links);
+      const std::map<uint64_t, std::set<uint64_t>>& new_links,
+      const std::map<uint64_t, uint64_t>& corrected_by);
   void GlobalBundleAdjustment(int frame_group);
 
   LoopCloserOptions options_;

@@ -1,6 +1,7 @@
 // Loop correction and sub-map merging of LoopCloser. The caller holds the
 // map mutex, so tracking and local mapping wait; local BAs started before
 // are dropped through Map::correction_epoch.
+#include <algorithm>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -25,6 +26,18 @@ void LoopCloser::CorrectLoop(const std::shared_ptr<Keyframe>& keyframe,
   keyframe->UpdateConnections();
   // The keyframe's neighbourhood moves rigidly with it to the loop pose.
   std::vector<Keyframe*> connected = keyframe->Covisibles();
+  // Keyframes tracking made after this one (still queued for local mapping,
+  // so without links yet) move with it too, or tracking would continue in
+  // the uncorrected frame.
+  const int group = map_->FrameGroup(keyframe->submap_id());
+  for (const auto& kf : map_->Keyframes()) {
+    if (kf->id() > keyframe->id() &&
+        map_->FrameGroup(kf->submap_id()) == group &&
+        std::find(connected.begin(), connected.end(), kf.get()) ==
+            connected.end()) {
+      connected.push_back(kf.get());
+    }
+  }
   connected.push_back(keyframe.get());
   const Rigid3d world_from_keyframe = keyframe->cam_from_world.Inverse();
   std::map<uint64_t, Rigid3d> original, corrected;
@@ -33,11 +46,13 @@ void LoopCloser::CorrectLoop(const std::shared_ptr<Keyframe>& keyframe,
     corrected[kf->id()] =
         kf->cam_from_world * world_from_keyframe * loop.cam_from_world;
   }
-  std::unordered_set<uint64_t> moved;
+  // Landmark -> the keyframe that moved it, so the essential graph's
+  // re-anchoring does not apply the correction twice.
+  std::map<uint64_t, uint64_t> moved;
   for (Keyframe* kf : connected) {
     for (const auto& landmark : kf->landmarks()) {
       if (landmark == nullptr || landmark->bad) continue;
-      if (!moved.insert(landmark->id()).second) continue;
+      if (!moved.emplace(landmark->id(), kf->id()).second) continue;
       landmark->position =
           Reanchor(original[kf->id()], corrected[kf->id()], landmark->position);
     }
@@ -63,8 +78,8 @@ void LoopCloser::CorrectLoop(const std::shared_ptr<Keyframe>& keyframe,
     for (Keyframe* other : connected) links.erase(other->id());
     if (!links.empty()) new_links[kf->id()] = links;
   }
-  OptimizeEssentialGraph(map_->FrameGroup(keyframe->submap_id()),
-                         loop.keyframe.get(), original, corrected, new_links);
+  OptimizeEssentialGraph(group, loop.keyframe.get(), original, new_links,
+                         moved);
   keyframe->AddLoopEdge(loop.keyframe.get());
   loop.keyframe->AddLoopEdge(keyframe.get());
   stats_.num_loops_corrected++;

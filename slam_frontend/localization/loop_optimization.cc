@@ -68,9 +68,8 @@ void FixComponents(size_t n,
 void LoopCloser::OptimizeEssentialGraph(
     int frame_group, Keyframe* fixed_keyframe,
     const std::map<uint64_t, Rigid3d>& original,
-    const std::map<uint64_t, Rigid3d>& corrected,
-    const std::map<uint64_t, std::set<uint64_t>>& new_links) {
-  (void)corrected;
+    const std::map<uint64_t, std::set<uint64_t>>& new_links,
+    const std::map<uint64_t, uint64_t>& corrected_by) {
   const GroupIndex g = IndexGroup(*map_, frame_group);
   const size_t n = g.keyframes.size();
   std::vector<Rigid3d> poses(n), before(n), measured(n);
@@ -131,9 +130,18 @@ void LoopCloser::OptimizeEssentialGraph(
 
   for (size_t i = 0; i < n; ++i) g.keyframes[i]->cam_from_world = poses[i];
   for (const auto& landmark : map_->Landmarks()) {
-    Keyframe* reference = landmark->reference_keyframe;
-    if (reference == nullptr || !g.index.count(reference->id())) continue;
-    const uint32_t r = g.index.at(reference->id());
+    const auto by = corrected_by.find(landmark->id());
+    const Keyframe* reference = landmark->reference_keyframe;
+    uint64_t anchor_id = 0;
+    if (by != corrected_by.end()) {
+      anchor_id = by->second;
+    } else if (reference != nullptr) {
+      anchor_id = reference->id();
+    } else {
+      continue;
+    }
+    if (!g.index.count(anchor_id)) continue;
+    const uint32_t r = g.index.at(anchor_id);
     landmark->position = poses[r].Inverse() * (before[r] * landmark->position);
     landmark->UpdateNormalAndDepth();
   }

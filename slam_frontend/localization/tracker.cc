@@ -99,12 +99,13 @@ TrackingResult Tracker::Track(SlamFrame frame) {
   if (ok) {
     current_.reference_keyframe = reference_keyframe_;
     has_last_tracked_ = true;
-    last_tracked_cam_from_world_ = current_.cam_from_world;
     last_tracked_index_ = current_.index;
     result.tracked = true;
     result.reference_keyframe = reference_keyframe_;
     result.cam_from_reference =
         current_.cam_from_world * reference_keyframe_->cam_from_world.Inverse();
+    last_tracked_reference_ = reference_keyframe_;
+    last_tracked_cam_from_reference_ = result.cam_from_reference;
   }
   result.new_keyframe = result.new_keyframe || result.new_submap;
   result.submap_id = submap_id_;
@@ -139,10 +140,10 @@ bool Tracker::InitializeSubMap(SlamFrame* frame, bool first) {
         has_last_tracked_ &&
         gap <= static_cast<uint64_t>(options_.max_registration_gap_frames + 1);
     if (has_last_tracked_) {
-      frame->cam_from_world =
-          registered && has_velocity_
-              ? Extrapolate(velocity_, last_tracked_cam_from_world_, gap)
-              : last_tracked_cam_from_world_;
+      const Rigid3d last_tracked = LastTrackedCamFromWorld();
+      frame->cam_from_world = registered && has_velocity_
+                                  ? Extrapolate(velocity_, last_tracked, gap)
+                                  : last_tracked;
     }
     const int parent = submap_id_;
     submap_id_ = map_->CreateSubMap(parent, frame->index, frame->timestamp_ns);

@@ -140,8 +140,14 @@ class Tracker {
   Rigid3d velocity_;  // cam_from_last = current.cam_from_world * last^-1.
   // The last tracked frame, for bridging a loss.
   bool has_last_tracked_ = false;
-  Rigid3d last_tracked_cam_from_world_;
+  // Relative to its reference keyframe, so the bridge follows corrections.
+  std::shared_ptr<Keyframe> last_tracked_reference_;
+  Rigid3d last_tracked_cam_from_reference_;
   uint64_t last_tracked_index_ = 0;
+  Rigid3d LastTrackedCamFromWorld() const {
+    return last_tracked_cam_from_reference_ *
+           last_tracked_reference_->CurrentCamFromWorld();
+  }
   uint64_t lost_since_index_ = 0;
 
   std::shared_ptr<Keyframe> reference_keyframe_;

@@ -17,6 +17,14 @@ void Tracker::UpdateLastFrame() {
     last_.cam_from_world = last_cam_from_reference_ *
                            last_.reference_keyframe->CurrentCamFromWorld();
   }
+  // Landmarks fused since are replaced by their survivors.
+  for (auto& landmark : last_.landmarks) {
+    for (int hops = 0;
+         landmark != nullptr && landmark->replaced_by != nullptr && hops < 8;
+         ++hops) {
+      landmark = landmark->replaced_by;
+    }
+  }
   if (last_is_keyframe_ || !last_.camera->IsStereo()) return;
   // Temporary landmarks from the last frame's close stereo points make
   // motion-model tracking robust between keyframes (ORB-SLAM2).

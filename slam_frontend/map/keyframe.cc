@@ -72,13 +72,19 @@ void Keyframe::UpdateConnections(int min_weight) {
   for (const auto& [kf_id, entry] : counts) {
     if (entry.second > best.second) best = entry;
   }
-  for (auto& [kf_id, entry] : connections_) {
-    if (counts.count(kf_id) == 0) entry.first->EraseConnection(this);
-  }
-  connections_.clear();
+  std::map<uint64_t, std::pair<Keyframe*, int>> kept;
   for (const auto& [kf_id, entry] : counts) {
-    if (entry.second < min_weight && entry.first != best.first) continue;
-    connections_[kf_id] = entry;
+    if (entry.second >= min_weight || entry.first == best.first) {
+      kept[kf_id] = entry;
+    }
+  }
+  // Links stay symmetric: every dropped peer forgets this keyframe too, so
+  // no peer keeps a pointer to it once it is culled.
+  for (auto& [kf_id, entry] : connections_) {
+    if (kept.count(kf_id) == 0) entry.first->EraseConnection(this);
+  }
+  connections_ = std::move(kept);
+  for (const auto& [kf_id, entry] : connections_) {
     entry.first->AddConnection(this, entry.second);
   }
   SortConnections();
