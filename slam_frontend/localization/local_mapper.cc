@@ -16,6 +16,8 @@ void LocalMapperOptions::Check() const {
                "Mapping.redundant_fraction must be in (0, 1]");
   DCSLAM_CHECK(min_found_ratio >= 0 && min_found_ratio < 1,
                "Mapping.min_found_ratio must be in [0, 1)");
+  DCSLAM_CHECK(min_young_observations >= 1,
+               "Mapping.min_young_observations must be >= 1");
   bundle_adjuster.Check();
   matcher.Check();
 }
@@ -158,7 +160,7 @@ void LocalMapper::RegisterKeyframe(const std::shared_ptr<Keyframe>& keyframe) {
 }
 
 void LocalMapper::CullLandmarks(const Keyframe& keyframe) {
-  const int min_observations = 3;  // Stereo (ORB-SLAM2's cnThObs).
+  const int min_observations = options_.min_young_observations;
   for (auto it = recent_landmarks_.begin(); it != recent_landmarks_.end();) {
     const std::shared_ptr<Landmark>& landmark = *it;
     const uint64_t age = keyframe.id() - landmark->first_keyframe_id();

@@ -31,6 +31,10 @@ struct LocalMapperOptions {
   // Landmarks are culled when found in fewer than this fraction of the
   // frames that should have seen them.
   double min_found_ratio = 0.25;
+  // A young landmark with at most this many observations two keyframes
+  // after its creation is culled (stereo observations count twice):
+  // ORB-SLAM2 uses 3 for stereo, 2 for monocular maps.
+  int min_young_observations = 3;
   bool local_bundle_adjustment = true;
   bool cull_keyframes = true;
   BundleAdjusterOptions bundle_adjuster;
