@@ -45,7 +45,8 @@ void CheckBundleProblem(const StereoCamera& camera, const BundleProblem& p) {
   const size_t num_poses = p.cam_from_world.size();
   const size_t num_points = p.points.size();
   DCSLAM_CHECK(
-      num_poses > 0 && (!p.observations.empty() || !p.relative_poses.empty()),
+      num_poses > 0 && (!p.observations.empty() || !p.relative_poses.empty() ||
+                        !p.pose_priors.empty()),
       "AdjustBundle: empty problem (" << num_poses << " poses, "
                                       << p.observations.size()
                                       << " observations)");
@@ -84,6 +85,16 @@ void CheckBundleProblem(const StereoCamera& camera, const BundleProblem& p) {
     DCSLAM_CHECK(IsValidPose(r.b_from_a) && r.sqrt_information.allFinite(),
                  "AdjustBundle: relative pose " << i << " is invalid");
   }
+  for (size_t i = 0; i < p.pose_priors.size(); ++i) {
+    const BundleProblem::PosePrior& prior = p.pose_priors[i];
+    DCSLAM_CHECK(prior.pose < num_poses, "AdjustBundle: pose prior "
+                                             << i << " references pose "
+                                             << prior.pose << " (have "
+                                             << num_poses << ")");
+    DCSLAM_CHECK(
+        IsValidPose(prior.cam_from_world) && prior.sqrt_information.allFinite(),
+        "AdjustBundle: pose prior " << i << " is invalid");
+  }
 }
 
 class CancelCallback : public ceres::IterationCallback {
@@ -115,8 +126,8 @@ class StageBuilder {
         huber_mono_(std::sqrt(options.chi2_mono)),
         huber_stereo_(std::sqrt(options.chi2_stereo)) {}
 
-  // Adds the active observations and all relative poses; returns the number
-  // of free poses in the problem.
+  // Adds the active observations, all relative poses and pose priors;
+  // returns the number of free poses in the problem.
   int Build(const std::vector<char>& active, bool robust,
             ceres::Problem* problem) {
     pose_added_.assign(state_->poses.size(), 0);
@@ -133,6 +144,15 @@ class StageBuilder {
           b.rotation.coeffs().data(), b.translation.data());
       SetUpPose(r.pose_a, problem);
       SetUpPose(r.pose_b, problem);
+    }
+    for (const BundleProblem::PosePrior& prior : input_.pose_priors) {
+      if (PoseFixed(prior.pose)) continue;  // Constant residual.
+      Rigid3d& pose = state_->poses[prior.pose];
+      problem->AddResidualBlock(
+          CreatePosePriorCost(prior.cam_from_world, prior.sqrt_information)
+              .release(),
+          nullptr, pose.rotation.coeffs().data(), pose.translation.data());
+      SetUpPose(prior.pose, problem);
     }
     int num_free_poses = 0;
     for (size_t i = 0; i < pose_added_.size(); ++i) {

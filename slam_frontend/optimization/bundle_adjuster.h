@@ -34,6 +34,16 @@ struct BundleProblem {
     Matrix6d sqrt_information = Matrix6d::Identity();
   };
   std::vector<RelativePose> relative_poses;
+  // Soft absolute priors (e.g. the trajectory-predicted pose, fixing
+  // monocular scale and gauge). residual = sqrt_information * [phi; rho] of
+  // Log(cam_from_world_prior^-1 * cam_from_world[pose]), rotation first
+  // (see CreatePosePriorCost). Priors on fixed poses are ignored.
+  struct PosePrior {
+    uint32_t pose = 0;
+    Rigid3d cam_from_world;
+    Matrix6d sqrt_information = Matrix6d::Identity();
+  };
+  std::vector<PosePrior> pose_priors;
 };
 
 struct BundleAdjusterOptions {
@@ -70,9 +80,10 @@ struct BundleAdjusterResult {
 // threshold or point behind the camera after the last stage. Observations
 // whose point starts behind the camera never enter the optimisation. Poses
 // and points without residuals stay unchanged. Gauge: the caller fixes poses
-// (one for stereo, two for monocular); an unfixed gauge is left to the
-// solver's damping. Throws dcslam::Error for an empty problem, bad indices or
-// size mismatches. On cancellation neither problem nor is_outlier change.
+// (one for stereo, two for monocular) or pins it with pose_priors; an unfixed
+// gauge is left to the solver's damping. Throws dcslam::Error for an empty
+// problem, bad indices or size mismatches. On cancellation neither problem nor
+// is_outlier change.
 BundleAdjusterResult AdjustBundle(const StereoCamera& camera,
                                   const BundleAdjusterOptions& options,
                                   BundleProblem* problem,

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <random>
 
 #include "colmap_ext/util/check.h"
@@ -190,6 +191,93 @@ TEST(BundleAdjuster, RelativePoseHoldsUnobservedPose) {
             0.05);
 }
 
+// Monocular BA with only pose 0 fixed: scale is a gauge freedom, so a map
+// started at 0.8x scale stays there unless pose priors pin it.
+TEST(BundleAdjuster, PosePriorsFixMonocularScale) {
+  testing_util::SceneOptions options = SmallScene(31);
+  options.stereo = false;
+  const TestBundle start = [&] {
+    TestBundle b = MakeBundle(options, 0.5, 1, 32);
+    constexpr double kScale = 0.8;  // pose 0 sits at the world origin
+    for (Rigid3d& pose : b.problem.cam_from_world) pose.translation *= kScale;
+    for (Eigen::Vector3d& x : b.problem.points) x *= kScale;
+    return b;
+  }();
+  // Relative error of the camera-centre distances from pose 0 (= the
+  // translation norms, as pose 0 is at the origin).
+  auto max_scale_error = [](const TestBundle& b) {
+    double max_error = 0;
+    for (size_t i = 1; i < b.truth.cam_from_world.size(); ++i) {
+      const double truth = b.truth.cam_from_world[i].translation.norm();
+      const double got = b.problem.cam_from_world[i].translation.norm();
+      max_error = std::max(max_error, std::abs(got / truth - 1.0));
+    }
+    return max_error;
+  };
+  std::vector<char> is_outlier;
+  TestBundle free_scale = start;
+  AdjustBundle(free_scale.truth.camera, BundleAdjusterOptions(),
+               &free_scale.problem, &is_outlier);
+
+  TestBundle pinned = start;
+  Matrix6d sqrt_info = Matrix6d::Identity();
+  sqrt_info.diagonal() << Eigen::Vector3d::Constant(1.0 / 0.01),  // 0.6 deg
+      Eigen::Vector3d::Constant(1.0 / 0.05);                      // 5 cm
+  for (const uint32_t i : {2u, 4u}) {
+    pinned.problem.pose_priors.push_back(
+        {i, pinned.truth.cam_from_world[i], sqrt_info});
+  }
+  const BundleAdjusterResult result =
+      AdjustBundle(pinned.truth.camera, BundleAdjusterOptions(),
+                   &pinned.problem, &is_outlier);
+  double rotation_deg;
+  const double position = MaxPoseError(pinned, &rotation_deg);
+  std::printf(
+      "Mono scale: max |t| error %.2f%% free, %.3f%% with 2 priors; pose "
+      "error %.2f mm / %.4f deg, %.1f ms\n",
+      100 * max_scale_error(free_scale), 100 * max_scale_error(pinned),
+      1e3 * position, rotation_deg, result.time_ms);
+  EXPECT_GT(max_scale_error(free_scale), 0.05);  // the gauge really is free
+  EXPECT_LT(max_scale_error(pinned), 0.01);
+  EXPECT_LT(WhitenedRms(pinned.truth.camera, pinned.problem, is_outlier), 0.55);
+  EXPECT_LT(position, 0.02);
+  EXPECT_LT(rotation_deg, 0.05);
+}
+
+TEST(BundleAdjuster, PosePriorHoldsUnobservedPose) {
+  TestBundle b = MakeBundle(SmallScene(33), 0.5, 1, 34);
+  // Pose 5: no observations, only a prior. A prior on fixed pose 0 (far off)
+  // is ignored.
+  const Rigid3d prior = testing_util::CamFromWorldAt(2.5, -0.1);
+  std::mt19937_64 rng(35);
+  b.problem.cam_from_world.push_back(Perturb(prior, 0.3, 5.0, &rng));
+  b.problem.pose_fixed.push_back(0);
+  b.problem.pose_priors.push_back({5, prior, 10.0 * Matrix6d::Identity()});
+  b.problem.pose_priors.push_back(
+      {0, testing_util::CamFromWorldAt(9.0, 0.5), Matrix6d::Identity()});
+  const Rigid3d pose0 = b.problem.cam_from_world[0];
+  std::vector<char> is_outlier;
+  AdjustBundle(b.truth.camera, BundleAdjusterOptions(), &b.problem,
+               &is_outlier);
+  EXPECT_LT(PositionError(b.problem.cam_from_world[5], prior), 1e-6);
+  EXPECT_LT(RotationErrorDeg(b.problem.cam_from_world[5], prior), 1e-5);
+  EXPECT_EQ(b.problem.cam_from_world[0].translation, pose0.translation);
+  b.truth.cam_from_world.push_back(prior);
+  double rotation_deg;
+  EXPECT_LT(MaxPoseError(b, &rotation_deg), 0.01);
+
+  // A problem of pose priors only is accepted.
+  BundleProblem only_priors;
+  only_priors.cam_from_world = {Perturb(prior, 0.2, 3.0, &rng)};
+  only_priors.pose_fixed = {0};
+  only_priors.pose_priors.push_back({0, prior, Matrix6d::Identity()});
+  AdjustBundle(b.truth.camera, BundleAdjusterOptions(), &only_priors,
+               &is_outlier);
+  EXPECT_TRUE(is_outlier.empty());
+  EXPECT_LT(PositionError(only_priors.cam_from_world[0], prior), 1e-6);
+  EXPECT_LT(RotationErrorDeg(only_priors.cam_from_world[0], prior), 1e-5);
+}
+
 TEST(BundleAdjuster, FixedPointsAndPosesStayUnchanged) {
   TestBundle b = MakeBundle(SmallScene(11), 0.5, 1, 12);
   b.problem.point_fixed.assign(b.problem.points.size(), 0);
@@ -301,6 +389,14 @@ TEST(BundleAdjuster, BadInputThrows) {
   EXPECT_THROW(AdjustBundle(camera, options, &p, &is_outlier), Error);
   p = b.problem;
   p.relative_poses.push_back({1, 9, Rigid3d(), Matrix6d::Identity()});
+  EXPECT_THROW(AdjustBundle(camera, options, &p, &is_outlier), Error);
+  p = b.problem;
+  p.pose_priors.push_back({9, Rigid3d(), Matrix6d::Identity()});
+  EXPECT_THROW(AdjustBundle(camera, options, &p, &is_outlier), Error);
+  p = b.problem;
+  Matrix6d nan_info = Matrix6d::Identity();
+  nan_info(2, 2) = std::nan("");
+  p.pose_priors.push_back({1, Rigid3d(), nan_info});
   EXPECT_THROW(AdjustBundle(camera, options, &p, &is_outlier), Error);
   p = b.problem;
   StereoCamera mono = camera;

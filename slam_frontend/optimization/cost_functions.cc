@@ -155,6 +155,30 @@ struct RelativePoseFunctor {
   Matrix6d sqrt_information;
 };
 
+struct PosePriorFunctor {
+  PosePriorFunctor(const Rigid3d& prior_cam_from_world,
+                   const Matrix6d& sqrt_information)
+      : world_from_prior(prior_cam_from_world.Inverse()),
+        sqrt_information(sqrt_information) {}
+  template <typename T>
+  bool operator()(const T* q_ptr, const T* t_ptr, T* residuals_ptr) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(q_ptr);
+    const Eigen::Map<const Vector3<T>> t(t_ptr);
+    // delta = prior^-1 * cam_from_world = world_from_prior * cam_from_world.
+    const Eigen::Quaternion<T> q_p = world_from_prior.rotation.cast<T>();
+    const Rigid3<T> delta(q_p * q,
+                          q_p * t + world_from_prior.translation.cast<T>());
+    const Vector6<T> log = LogSE3(delta);  // [rho; phi]
+    Vector6<T> error;
+    error << log.template tail<3>(), log.template head<3>();
+    Eigen::Map<Vector6<T>> residuals(residuals_ptr);
+    residuals = sqrt_information.cast<T>() * error;
+    return true;
+  }
+  Rigid3d world_from_prior;
+  Matrix6d sqrt_information;
+};
+
 }  // namespace
 
 std::unique_ptr<ceres::CostFunction> CreateReprojectionCost(
@@ -199,6 +223,13 @@ std::unique_ptr<ceres::CostFunction> CreateRelativePoseCost(
   return std::make_unique<
       ceres::AutoDiffCostFunction<RelativePoseFunctor, 6, 4, 3, 4, 3>>(
       new RelativePoseFunctor(b_from_a, sqrt_information));
+}
+
+std::unique_ptr<ceres::CostFunction> CreatePosePriorCost(
+    const Rigid3d& prior_cam_from_world, const Matrix6d& sqrt_information) {
+  return std::make_unique<
+      ceres::AutoDiffCostFunction<PosePriorFunctor, 6, 4, 3>>(
+      new PosePriorFunctor(prior_cam_from_world, sqrt_information));
 }
 
 }  // namespace dcslam

@@ -56,4 +56,12 @@ std::unique_ptr<ceres::CostFunction> CreatePointReprojectionCost(
 std::unique_ptr<ceres::CostFunction> CreateRelativePoseCost(
     const Rigid3d& b_from_a, const Matrix6d& sqrt_information);
 
+// Absolute pose prior (e.g. a trajectory-predicted pose fixing monocular
+// scale and gauge). With delta = prior_cam_from_world^-1 * cam_from_world and
+// [rho; phi] = LogSE3(delta), residual = sqrt_information * [phi; rho], the
+// same conventions as CreateRelativePoseCost; q and -q give the same residual.
+// Parameters: cam_from_world rotation (4), translation (3).
+std::unique_ptr<ceres::CostFunction> CreatePosePriorCost(
+    const Rigid3d& prior_cam_from_world, const Matrix6d& sqrt_information);
+
 }  // namespace dcslam

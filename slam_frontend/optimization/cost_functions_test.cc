@@ -109,5 +109,48 @@ TEST(CostFunctions, RelativePoseResidual) {
   EXPECT_LT((residual(m_neg, a, b, info) - r).norm(), 1e-12);
 }
 
+TEST(CostFunctions, PosePriorResidual) {
+  const Rigid3d prior = testing_util::CamFromWorldAt(1.5, 0.2);
+  const Matrix6d info = Matrix6d::Identity();
+  auto residual = [](const Rigid3d& measured, const Rigid3d& pose,
+                     const Matrix6d& sqrt_info) {
+    return Evaluate(*CreatePosePriorCost(measured, sqrt_info),
+                    {pose.rotation.coeffs().data(), pose.translation.data()});
+  };
+  EXPECT_LT(residual(prior, prior, info).norm(), 1e-12);
+
+  // Pose off the prior by a known error: delta = prior^-1 * pose = error.
+  const Rigid3d error(ExpSO3<double>(Eigen::Vector3d(-0.02, 0.01, 0.04)),
+                      Eigen::Vector3d(0.3, -0.1, 0.2));
+  const Rigid3d pose = prior * error;
+  const Eigen::VectorXd r = residual(prior, pose, info);
+  const Vector6d log = LogSE3(error);
+  ASSERT_EQ(r.size(), 6);
+  EXPECT_LT((r.head<3>() - log.tail<3>()).norm(), 1e-12);
+  EXPECT_LT((r.tail<3>() - log.head<3>()).norm(), 1e-12);
+  EXPECT_LT((r.head<3>() - Eigen::Vector3d(-0.02, 0.01, 0.04)).norm(), 1e-12);
+
+  // Same as a relative pose from an identity pose a.
+  const Rigid3d identity;
+  const Eigen::VectorXd rel =
+      Evaluate(*CreateRelativePoseCost(prior, info),
+               {identity.rotation.coeffs().data(), identity.translation.data(),
+                pose.rotation.coeffs().data(), pose.translation.data()});
+  EXPECT_LT((rel - r).norm(), 1e-12);
+
+  Matrix6d scaled = Matrix6d::Identity();
+  scaled.diagonal() << 6, 5, 4, 3, 2, 1;
+  scaled(0, 5) = 0.5;
+  EXPECT_LT((residual(prior, pose, scaled) - scaled * r).norm(), 1e-12);
+
+  // q and -q (pose and prior) give the same residual.
+  Rigid3d pose_neg = pose, prior_neg = prior;
+  pose_neg.rotation.coeffs() *= -1;
+  prior_neg.rotation.coeffs() *= -1;
+  EXPECT_LT((residual(prior, pose_neg, info) - r).norm(), 1e-12);
+  EXPECT_LT((residual(prior_neg, pose, info) - r).norm(), 1e-12);
+  EXPECT_LT((residual(prior_neg, pose_neg, info) - r).norm(), 1e-12);
+}
+
 }  // namespace
 }  // namespace dcslam
