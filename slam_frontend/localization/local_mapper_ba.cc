@@ -53,13 +53,10 @@ void BuildWindow(Map* map, Keyframe* keyframe, LocalWindow* window) {
         if (map->FrameGroup(kf->submap_id()) != group) continue;
         add_pose(kf, true);
       }
-      const FrameFeatures& f = kf->features();
       BundleProblem::Obs o;
       o.pose = pose_index.at(kf_id);
       o.point = static_cast<uint32_t>(p);
-      o.obs.uv = f.points[obs.feature].cast<double>();
-      o.obs.u_right = f.u_right[obs.feature];
-      o.obs.inv_sigma2 = kf->camera().inv_sigma2[f.octave(obs.feature)];
+      o.obs = FeatureObservation(kf->camera(), kf->features(), obs.feature);
       window->problem.observations.push_back(o);
       window->observation_of.emplace_back(kf, obs.feature);
     }

@@ -40,19 +40,11 @@ bool TriangulateDlt(const Rigid3d& cam1_from_world,
 // feature's scale; stereo adds the right-image residual).
 bool ReprojectsWell(const Keyframe& keyframe, size_t feature,
                     const Eigen::Vector3d& point_world) {
-  const Eigen::Vector3d p = keyframe.cam_from_world * point_world;
-  if (p.z() <= 0) return false;
-  const SlamCamera& camera = keyframe.camera();
-  const FrameFeatures& f = keyframe.features();
-  const Eigen::Vector2d uv = camera.Project(p);
-  const double sigma2 = 1.0 / camera.inv_sigma2[f.octave(feature)];
-  const Eigen::Vector2d e = uv - f.points[feature].cast<double>();
-  if (f.u_right[feature] < 0) {
-    return e.squaredNorm() <= kChi2Mono * sigma2;
-  }
-  const double u_right = uv.x() - camera.fx_baseline() / p.z();
-  const double er = u_right - f.u_right[feature];
-  return e.squaredNorm() + er * er <= kChi2Stereo * sigma2;
+  const Observation obs =
+      FeatureObservation(keyframe.camera(), keyframe.features(), feature);
+  return !IsOutlierObservation(keyframe.camera().pinhole, obs,
+                               keyframe.cam_from_world * point_world, kChi2Mono,
+                               kChi2Stereo);
 }
 
 }  // namespace
@@ -154,14 +146,8 @@ void LocalMapper::FuseWithNeighbors(Keyframe* keyframe) {
   for (Keyframe* target : targets) {
     stats_.num_fused += matcher_.Fuse(map_, target, own, options_.fuse_radius);
   }
-  std::vector<std::shared_ptr<Landmark>> candidates;
-  std::unordered_set<uint64_t> seen;
-  for (Keyframe* target : targets) {
-    for (const auto& landmark : target->landmarks()) {
-      if (landmark == nullptr || landmark->bad) continue;
-      if (seen.insert(landmark->id()).second) candidates.push_back(landmark);
-    }
-  }
+  const std::vector<std::shared_ptr<Landmark>> candidates =
+      UniqueLandmarks(targets);
   stats_.num_fused +=
       matcher_.Fuse(map_, keyframe, candidates, options_.fuse_radius);
   for (const auto& landmark : keyframe->landmarks()) {

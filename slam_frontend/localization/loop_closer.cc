@@ -227,15 +227,11 @@ bool LoopCloser::Verify(const std::shared_ptr<Keyframe>& keyframe,
     std::vector<Eigen::Vector3d> points;
     std::vector<Observation> observations;
     std::vector<size_t> feature_of;
-    const FrameFeatures& f = keyframe->features();
     for (size_t i = 0; i < result->matches.size(); ++i) {
       if (result->matches[i] == nullptr) continue;
       points.push_back(result->matches[i]->position);
-      Observation obs;
-      obs.uv = f.points[i].cast<double>();
-      obs.u_right = f.u_right[i];
-      obs.inv_sigma2 = keyframe->camera().inv_sigma2[f.octave(i)];
-      observations.push_back(obs);
+      observations.push_back(
+          FeatureObservation(keyframe->camera(), keyframe->features(), i));
       feature_of.push_back(i);
     }
     if (observations.size() < 3) return 0;
@@ -250,19 +246,11 @@ bool LoopCloser::Verify(const std::shared_ptr<Keyframe>& keyframe,
   };
   if (optimize() < options_.min_ransac_inliers) return false;
 
-  std::vector<std::shared_ptr<Landmark>> loop_landmarks;
-  std::unordered_set<uint64_t> seen;
   std::vector<Keyframe*> neighborhood = candidate->Covisibles();
   neighborhood.push_back(candidate.get());
-  for (Keyframe* kf : neighborhood) {
-    for (const auto& landmark : kf->landmarks()) {
-      if (landmark != nullptr && !landmark->bad &&
-          seen.insert(landmark->id()).second) {
-        loop_landmarks.push_back(landmark);
-      }
-    }
-  }
-  matcher_.SearchByProjection(*keyframe, result->cam_from_world, loop_landmarks,
+  result->neighborhood_landmarks = UniqueLandmarks(neighborhood);
+  matcher_.SearchByProjection(*keyframe, result->cam_from_world,
+                              result->neighborhood_landmarks,
                               options_.projection_radius, &result->matches);
   result->num_inliers = optimize();
   if (map_->FrameGroup(keyframe->submap_id()) !=

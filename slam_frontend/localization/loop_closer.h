@@ -90,6 +90,8 @@ class LoopCloser {
     std::shared_ptr<Keyframe> keyframe;
     Rigid3d cam_from_world;  // Of the query keyframe, in the candidate's.
     std::vector<std::shared_ptr<Landmark>> matches;  // Per query feature.
+    // Landmarks of the candidate and its covisibles (projection search).
+    std::vector<std::shared_ptr<Landmark>> neighborhood_landmarks;
     int num_inliers = 0;
   };
   // A group of keyframes that has been a candidate for `count` queries.

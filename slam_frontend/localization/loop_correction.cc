@@ -136,18 +136,9 @@ void LoopCloser::FuseLoopLandmarks(const std::vector<Keyframe*>& keyframes,
       loop_landmark->UpdateDescriptor();
     }
   }
-  std::vector<std::shared_ptr<Landmark>> loop_landmarks;
-  std::unordered_set<uint64_t> seen;
-  std::vector<Keyframe*> neighborhood = loop.keyframe->Covisibles();
-  neighborhood.push_back(loop.keyframe.get());
-  for (Keyframe* kf : neighborhood) {
-    for (const auto& landmark : kf->landmarks()) {
-      if (landmark != nullptr && !landmark->bad &&
-          seen.insert(landmark->id()).second) {
-        loop_landmarks.push_back(landmark);
-      }
-    }
-  }
+  // Collected by Verify; the matcher skips any the step above made bad.
+  const std::vector<std::shared_ptr<Landmark>>& loop_landmarks =
+      loop.neighborhood_landmarks;
   for (Keyframe* kf : keyframes) {
     std::vector<std::pair<std::shared_ptr<Landmark>, std::shared_ptr<Landmark>>>
         replace;

@@ -164,14 +164,11 @@ void LoopCloser::GlobalBundleAdjustment(int frame_group) {
     for (const auto& [kf_id, obs] : landmark->observations()) {
       const auto it = g.index.find(kf_id);
       if (it == g.index.end()) continue;
-      const FrameFeatures& f = obs.keyframe->features();
       BundleProblem::Obs o;
       o.pose = it->second;
       o.point = p;
-      o.obs.uv = f.points[obs.feature].cast<double>();
-      o.obs.u_right = f.u_right[obs.feature];
-      o.obs.inv_sigma2 =
-          obs.keyframe->camera().inv_sigma2[f.octave(obs.feature)];
+      o.obs = FeatureObservation(obs.keyframe->camera(),
+                                 obs.keyframe->features(), obs.feature);
       problem.observations.push_back(o);
       observation_of.emplace_back(obs.keyframe, obs.feature);
       ++added;

@@ -187,15 +187,9 @@ void Tracker::OnLost() {
 }
 
 void Tracker::CreateStereoLandmarks(Keyframe* keyframe, int min_points) {
-  const FrameFeatures& features = keyframe->features();
-  std::vector<std::pair<float, uint32_t>> by_depth;
-  for (uint32_t i = 0; i < features.size(); ++i) {
-    if (features.HasStereo(i)) by_depth.emplace_back(features.depth[i], i);
-  }
-  std::sort(by_depth.begin(), by_depth.end());
   const double close = keyframe->camera().close_depth_m;
   int count = 0;
-  for (const auto& [depth, i] : by_depth) {
+  for (const auto& [depth, i] : StereoFeaturesByDepth(keyframe->features())) {
     const std::shared_ptr<Landmark>& existing = keyframe->landmark(i);
     if (existing == nullptr || existing->bad ||
         existing->num_observations() < 1) {

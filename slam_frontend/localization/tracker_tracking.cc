@@ -29,14 +29,9 @@ void Tracker::UpdateLastFrame() {
   // Temporary landmarks from the last frame's close stereo points make
   // motion-model tracking robust between keyframes (ORB-SLAM2).
   const FrameFeatures& features = *last_.features;
-  std::vector<std::pair<float, uint32_t>> by_depth;
-  for (uint32_t i = 0; i < features.size(); ++i) {
-    if (features.HasStereo(i)) by_depth.emplace_back(features.depth[i], i);
-  }
-  std::sort(by_depth.begin(), by_depth.end());
   const double close = last_.camera->close_depth_m;
   int count = 0;
-  for (const auto& [depth, i] : by_depth) {
+  for (const auto& [depth, i] : StereoFeaturesByDepth(features)) {
     const std::shared_ptr<Landmark>& existing = last_.landmarks[i];
     if (existing == nullptr || existing->num_observations() < 1) {
       auto landmark = std::make_shared<Landmark>(
@@ -110,11 +105,7 @@ int Tracker::OptimizeCurrentPose() {
     const auto& landmark = current_.landmarks[i];
     if (landmark == nullptr) continue;
     points.push_back(landmark->position);
-    Observation obs;
-    obs.uv = features.points[i].cast<double>();
-    obs.u_right = features.u_right[i];
-    obs.inv_sigma2 = camera.inv_sigma2[features.octave(i)];
-    observations.push_back(obs);
+    observations.push_back(FeatureObservation(camera, features, i));
     feature_of.push_back(i);
   }
   if (observations.size() < 3) {

@@ -1,5 +1,7 @@
 #include "slam_frontend/map/frame.h"
 
+#include <algorithm>
+
 #include "slam_frontend/features/undistort.h"
 #include "slam_frontend/map/landmark.h"
 
@@ -21,6 +23,25 @@ std::shared_ptr<FrameFeatures> MakeFrameFeatures(
   features->grid = std::make_unique<KeypointGrid>(features->points, octaves,
                                                   camera.width, camera.height);
   return features;
+}
+
+Observation FeatureObservation(const SlamCamera& camera,
+                               const FrameFeatures& features, size_t i) {
+  Observation obs;
+  obs.uv = features.points[i].cast<double>();
+  obs.u_right = features.u_right[i];
+  obs.inv_sigma2 = camera.inv_sigma2[features.octave(i)];
+  return obs;
+}
+
+std::vector<std::pair<float, uint32_t>> StereoFeaturesByDepth(
+    const FrameFeatures& features) {
+  std::vector<std::pair<float, uint32_t>> by_depth;
+  for (uint32_t i = 0; i < features.size(); ++i) {
+    if (features.HasStereo(i)) by_depth.emplace_back(features.depth[i], i);
+  }
+  std::sort(by_depth.begin(), by_depth.end());
+  return by_depth;
 }
 
 Eigen::Vector3d SlamFrame::UnprojectStereo(size_t i) const {

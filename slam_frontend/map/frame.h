@@ -12,6 +12,7 @@
 #include "slam_frontend/features/keypoint_grid.h"
 #include "slam_frontend/features/orb_extractor.h"
 #include "slam_frontend/map/slam_camera.h"
+#include "slam_frontend/optimization/observation.h"
 
 namespace dcslam {
 
@@ -40,6 +41,15 @@ struct FrameFeatures {
     return grid->FeaturesInArea(x, y, radius, min_level, max_level);
   }
 };
+
+// The measurement of feature i for the optimizers (undistorted pixel,
+// right-image u or -1, information of its pyramid level).
+Observation FeatureObservation(const SlamCamera& camera,
+                               const FrameFeatures& features, size_t i);
+
+// (depth, index) of the features with a stereo depth, nearest first.
+std::vector<std::pair<float, uint32_t>> StereoFeaturesByDepth(
+    const FrameFeatures& features);
 
 // Builds the per-feature arrays and the grid from extracted features and
 // stereo matches.

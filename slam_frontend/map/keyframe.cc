@@ -1,6 +1,7 @@
 #include "slam_frontend/map/keyframe.h"
 
 #include <algorithm>
+#include <unordered_set>
 
 namespace dcslam {
 
@@ -160,6 +161,21 @@ void Keyframe::SetParent(std::shared_ptr<Keyframe> parent) {
 void Keyframe::AddLoopEdge(Keyframe* other) {
   protect_count = std::max(protect_count, 1);
   loop_edges_[other->id()] = other;
+}
+
+std::vector<std::shared_ptr<Landmark>> UniqueLandmarks(
+    const std::vector<Keyframe*>& keyframes) {
+  std::vector<std::shared_ptr<Landmark>> result;
+  std::unordered_set<uint64_t> seen;
+  for (const Keyframe* keyframe : keyframes) {
+    for (const auto& landmark : keyframe->landmarks()) {
+      if (landmark != nullptr && !landmark->bad &&
+          seen.insert(landmark->id()).second) {
+        result.push_back(landmark);
+      }
+    }
+  }
+  return result;
 }
 
 }  // namespace dcslam

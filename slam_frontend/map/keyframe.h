@@ -97,4 +97,8 @@ class Keyframe : public std::enable_shared_from_this<Keyframe> {
   std::map<uint64_t, Keyframe*> loop_edges_;
 };
 
+// The distinct non-bad landmarks of some keyframes, in first-seen order.
+std::vector<std::shared_ptr<Landmark>> UniqueLandmarks(
+    const std::vector<Keyframe*>& keyframes);
+
 }  // namespace dcslam
