@@ -22,27 +22,11 @@ Example (from the repository root, after scripts/build.sh):
 import argparse
 import json
 import os
-import shutil
-import subprocess
 import sys
 import time
 
-
-def run(cmd, log):
-    with open(log, "a") as f:
-        f.write("$ " + " ".join(cmd) + "\n")
-        f.flush()
-        subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, check=True)
-
-
-def find_dcslam(path):
-    if path:
-        return path
-    for candidate in ("build/dcslam", shutil.which("dcslam")):
-        if candidate and os.path.exists(candidate):
-            return candidate
-    sys.exit("ERROR: dcslam not found (build it with scripts/build.sh or "
-             "pass --dcslam)")
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from benchmark_util import find_dcslam, run  # noqa: E402
 
 
 def parse_config(text):
