@@ -190,15 +190,10 @@ bool LoopCloser::Verify(const std::shared_ptr<Keyframe>& keyframe,
   double mean_depth = 0.0;
   for (size_t i = 0; i < matches.size(); ++i) {
     if (matches[i] == nullptr || matches[i]->bad) continue;
+    // SearchByBow only matches features that have a landmark.
     const auto& own = keyframe->landmark(i);
-    Eigen::Vector3d point;
-    if (own != nullptr && !own->bad) {
-      point = own->position;
-    } else if (keyframe->features().HasStereo(i)) {
-      point = keyframe->UnprojectStereo(i);
-    } else {
-      continue;
-    }
+    if (own == nullptr || own->bad) continue;
+    const Eigen::Vector3d& point = own->position;
     src.push_back(matches[i]->position);
     dst.push_back(point);
     mean_depth += (keyframe->cam_from_world * point).z();
