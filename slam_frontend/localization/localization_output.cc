@@ -7,48 +7,12 @@
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/file.h"
 #include "importers/dataset/dataset_files.h"
+#include "slam_frontend/localization/slam_database_rows.h"
 
 namespace dcslam {
 namespace {
 
 constexpr char kTrajectoryName[] = "localization";
-
-FeatureKeypointsBlob KeypointsBlob(const FrameFeatures& features) {
-  FeatureKeypointsBlob blob(features.size(), 4);
-  for (size_t i = 0; i < features.size(); ++i) {
-    const OrbKeypoint& kp = features.keypoints[i];
-    blob(i, 0) = kp.pt.x();
-    blob(i, 1) = kp.pt.y();
-    blob(i, 2) = kp.size / 31.f;  // Pyramid scale of the detection.
-    blob(i, 3) = kp.angle_deg * static_cast<float>(M_PI / 180.0);
-  }
-  return blob;
-}
-
-DatabaseSensor SensorRow(sensor_t id, const std::string& name,
-                         const std::string& role, camera_t camera_id,
-                         const Rigid3d& body_from_sensor) {
-  DatabaseSensor sensor;
-  sensor.sensor_id = id;
-  sensor.name = name;
-  sensor.role = role;
-  sensor.camera_id = camera_id;
-  const Rigid3d sensor_from_body = body_from_sensor.Inverse();
-  const Eigen::Quaterniond& q = sensor_from_body.rotation;
-  sensor.qvec = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-  sensor.tvec = sensor_from_body.translation;
-  return sensor;
-}
-
-// Finds the camera row already describing `camera`, or adds one.
-camera_t FindOrWriteCamera(Database* database, const Camera& camera) {
-  for (const Camera& existing : database->ReadAllCameras()) {
-    Camera probe = camera;
-    probe.camera_id = existing.camera_id;
-    if (probe == existing) return existing.camera_id;
-  }
-  return database->WriteCamera(camera);
-}
 
 }  // namespace
 

@@ -111,9 +111,6 @@ class Tracker {
   bool TrackLocalMap();
   void UpdateLastFrame();
   void UpdateLocalMap();
-  void SearchLocalLandmarks();
-  int OptimizeCurrentPose();
-  int DiscardOutliers();
   bool NeedNewKeyframe();
   void CreateKeyframe();
   void CreateStereoLandmarks(Keyframe* keyframe, int min_points);
