@@ -295,6 +295,16 @@ bool SameMotion(const Rigid3d& a, const Rigid3d& b) {
          cos_t > std::cos(5.0 / kRadToDeg);
 }
 
+bool AgreesWithPrior(const Rigid3d& motion, const TwoViewOptions& options) {
+  const Rigid3d& prior = *options.motion_prior;
+  const double cos_t =
+      motion.translation.normalized().dot(prior.translation.normalized());
+  return motion.rotation.angularDistance(prior.rotation) * kRadToDeg <=
+             options.max_prior_rotation_deg &&
+         std::acos(std::clamp(cos_t, -1.0, 1.0)) * kRadToDeg <=
+             options.max_prior_direction_deg;
+}
+
 std::string Describe(const std::string& reason, const std::string& detail) {
   return reason + ": " + detail;
 }
@@ -310,19 +320,30 @@ void SelectMotion(const std::vector<Rigid3d>& motions, double second_ratio,
     return;
   }
   const double sigma = options.sigma_px;
-  std::vector<int> good(motions.size());
-  size_t best = 0;
+  std::vector<int> good(motions.size(), -1);  // -1: excluded by the prior.
+  int best = -1;
   for (size_t i = 0; i < motions.size(); ++i) {
+    if (options.motion_prior && !AgreesWithPrior(motions[i], options)) {
+      continue;
+    }
     good[i] = CheckMotion(motions[i], Triangulation::kMidpoint, matches,
                           result->inliers, sigma)
                   .num_good;
-    if (good[i] > good[best]) best = i;
+    if (best < 0 || good[i] > good[best]) best = static_cast<int>(i);
+  }
+  if (best < 0) {
+    result->failure = Describe("disagrees with the prior",
+                               std::to_string(motions.size()) +
+                                   " motion candidates, none within the "
+                                   "prior's rotation/direction bounds");
+    return;
   }
   // The runner-up among the motions that really differ from the winner
   // (noise splits a descent's single H motion into two close ones).
   int second = 0;
   for (size_t i = 0; i < motions.size(); ++i) {
-    if (i != best && !SameMotion(motions[i], motions[best])) {
+    if (static_cast<int>(i) != best &&
+        !SameMotion(motions[i], motions[best])) {
       second = std::max(second, good[i]);
     }
   }
@@ -410,6 +431,11 @@ void TwoViewOptions::Check() const {
   DCSLAM_CHECK(min_triangulated_fraction >= 0 && min_triangulated_fraction <= 1,
                "two-view min_triangulated_fraction must be in [0, 1], got "
                    << min_triangulated_fraction);
+  DCSLAM_CHECK(!motion_prior || (motion_prior->translation.norm() > 0 &&
+                                  max_prior_rotation_deg > 0 &&
+                                  max_prior_direction_deg > 0),
+               "two-view motion_prior needs a translation and positive "
+               "bounds");
   DCSLAM_CHECK(homography_ratio_threshold > 0 && homography_ratio_threshold < 1,
                "two-view homography_ratio_threshold must be in (0, 1), got "
                    << homography_ratio_threshold);

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,13 @@ struct TwoViewOptions {
   // Choose H when RH = SH / (SH + SF) > this (ORB-SLAM2: 0.40).
   double homography_ratio_threshold = 0.40;
   uint64_t random_seed = 0;
+  // An expected motion (e.g. from another sensor): motion candidates
+  // farther from it than these angles are discarded before the winner and
+  // the ambiguity test, so a planar scene's two homography motions no
+  // longer tie. Only the translation direction is compared.
+  std::optional<Rigid3d> motion_prior;
+  double max_prior_rotation_deg = 5.0;
+  double max_prior_direction_deg = 30.0;
   void Check() const;
 };
 

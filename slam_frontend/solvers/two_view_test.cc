@@ -309,5 +309,65 @@ TEST(InitializeTwoView, BadInputThrows) {
   EXPECT_NO_THROW(TwoViewOptions().Check());
 }
 
+// A motion prior (e.g. from the localization trajectory) settles the
+// homography's twofold ambiguity on flat ground and rejects motions that
+// contradict it.
+TEST(InitializeTwoView, MotionPriorResolvesPlanarAmbiguity) {
+  int ambiguous_without = 0, succeeded_with = 0, trials = 0;
+  for (const uint64_t seed : {21, 22, 23, 24, 25, 26, 27, 28}) {
+    SceneOptions scene_options;
+    scene_options.motion_m = Eigen::Vector3d(0.06, 0.02, 0.0);
+    scene_options.rotation_deg = Eigen::Vector3d(0.3, -0.2, 0.5);
+    scene_options.noise_px = 1.5;
+    scene_options.seed = seed;
+    const Scene scene = MakeScene(scene_options);
+    TwoViewOptions options;
+    options.random_seed = seed;
+    options.min_parallax_deg = 0.5;
+    const TwoViewResult plain =
+        InitializeTwoView(scene.camera, scene.points1, scene.points2, options);
+    ambiguous_without += plain.failure.rfind("ambiguous", 0) == 0;
+    // The prior is 2 deg and 10 deg off the truth.
+    Rigid3d prior = scene.cam2_from_cam1;
+    prior.rotation =
+        Eigen::AngleAxisd(2.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()) *
+        prior.rotation;
+    prior.translation =
+        Eigen::AngleAxisd(10.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
+        prior.translation;
+    options.motion_prior = prior;
+    const TwoViewResult guided =
+        InitializeTwoView(scene.camera, scene.points1, scene.points2, options);
+    ++trials;
+    if (!guided.success) continue;
+    ++succeeded_with;
+    const Accuracy a = Evaluate(scene, guided);
+    EXPECT_LT(a.rotation_deg, 0.5) << seed;
+    EXPECT_LT(a.translation_deg, 5.0) << seed;
+  }
+  std::printf("ambiguous without prior %d/%d, success with prior %d/%d\n",
+              ambiguous_without, trials, succeeded_with, trials);
+  EXPECT_GE(succeeded_with, trials - 1);
+  EXPECT_GE(succeeded_with, trials - ambiguous_without);
+}
+
+TEST(InitializeTwoView, MotionPriorRejectsContradictingMotion) {
+  const Scene scene = MakeScene(SceneOptions());
+  TwoViewOptions options;
+  Rigid3d prior = scene.cam2_from_cam1;  // Turned 30 deg away.
+  prior.rotation =
+      Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
+      prior.rotation;
+  options.motion_prior = prior;
+  const TwoViewResult r =
+      InitializeTwoView(scene.camera, scene.points1, scene.points2, options);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.failure.rfind("disagrees with the prior", 0), 0u) << r.failure;
+  options.motion_prior->translation.setZero();
+  EXPECT_THROW(
+      InitializeTwoView(scene.camera, scene.points1, scene.points2, options),
+      Error);
+}
+
 }  // namespace
 }  // namespace dcslam
