@@ -34,3 +34,6 @@ dcslam_add_test(NAME localization_cli_test SRCS localization_cli_test.cc
                      dcslam_dataset dcslam_util
                 LABELS integration TIMEOUT 600 FIXTURES_REQUIRED tiny_survey
                 ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY})
+dcslam_add_test(NAME documentation_output_colmap_test
+                SRCS documentation_output_colmap_test.cc
+                DEPS dcslam_documentation LABELS integration TIMEOUT 300)
