@@ -4,8 +4,15 @@
 
 namespace dcslam {
 
+class OptionManager;
+struct OrbExtractorOptions;
+
+// Option groups shared by several commands.
+void AddExtractionOptions(OptionManager* options, OrbExtractorOptions* orb);
+
 int RunDatabaseCreator(int argc, char** argv);
 int RunDatasetValidator(int argc, char** argv);
+int RunDocumentationMapperCommand(int argc, char** argv);
 int RunLocalizationMapperCommand(int argc, char** argv);
 int RunModelAnalyzer(int argc, char** argv);
 int RunModelComparer(int argc, char** argv);

@@ -17,16 +17,6 @@
 namespace dcslam {
 namespace {
 
-void AddExtractionOptions(OptionManager* options, OrbExtractorOptions* orb) {
-  options->AddDefaultOption("Extraction.scale_factor", &orb->scale_factor);
-  options->AddDefaultOption("Extraction.num_levels", &orb->num_levels);
-  options->AddDefaultOption("Extraction.initial_fast_threshold",
-                            &orb->initial_fast_threshold);
-  options->AddDefaultOption("Extraction.min_fast_threshold",
-                            &orb->min_fast_threshold);
-  options->AddDefaultOption("Extraction.cell_size_px", &orb->cell_size_px);
-}
-
 void AddLocalizationOptions(OptionManager* options,
                             LocalizationMapperOptions* o) {
   options->AddDefaultOption("Localization.num_features", &o->num_features,
@@ -72,6 +62,16 @@ void AddLocalizationOptions(OptionManager* options,
 }
 
 }  // namespace
+
+void AddExtractionOptions(OptionManager* options, OrbExtractorOptions* orb) {
+  options->AddDefaultOption("Extraction.scale_factor", &orb->scale_factor);
+  options->AddDefaultOption("Extraction.num_levels", &orb->num_levels);
+  options->AddDefaultOption("Extraction.initial_fast_threshold",
+                            &orb->initial_fast_threshold);
+  options->AddDefaultOption("Extraction.min_fast_threshold",
+                            &orb->min_fast_threshold);
+  options->AddDefaultOption("Extraction.cell_size_px", &orb->cell_size_px);
+}
 
 int RunLocalizationMapperCommand(int argc, char** argv) {
   std::string dataset_path, workspace_path;

@@ -22,6 +22,9 @@ const std::vector<Command>& Commands() {
        "create an empty COLMAP 3.8 database with DC-SLAM's tables"},
       {"dataset_validator", dcslam::RunDatasetValidator,
        "check a dataset folder and summarize its cameras"},
+      {"documentation_mapper", dcslam::RunDocumentationMapperCommand,
+       "trajectory-guided monocular SLAM of the documentation camera: "
+       "fragment models"},
       {"localization_mapper", dcslam::RunLocalizationMapperCommand,
        "stereo SLAM on the localization camera: trajectory, keyframe model"},
       {"model_analyzer", dcslam::RunModelAnalyzer,
