@@ -37,3 +37,19 @@ dcslam_add_test(NAME localization_cli_test SRCS localization_cli_test.cc
 dcslam_add_test(NAME documentation_output_colmap_test
                 SRCS documentation_output_colmap_test.cc
                 DEPS dcslam_documentation LABELS integration TIMEOUT 300)
+
+# The tiny survey mapped once (localization, then documentation) for the
+# tests that read a workspace (CTest fixture "tiny_mapping").
+set(DCSLAM_TINY_WORKSPACE ${CMAKE_BINARY_DIR}/fixtures/tiny_lawn_ws)
+add_test(NAME fixture_tiny_mapping
+         COMMAND sh -c "rm -rf '${DCSLAM_TINY_WORKSPACE}' && '$<TARGET_FILE:dcslam>' localization_mapper --dataset_path '${DCSLAM_TINY_SURVEY}' --workspace_path '${DCSLAM_TINY_WORKSPACE}' --Localization.deterministic 1 && '$<TARGET_FILE:dcslam>' documentation_mapper --dataset_path '${DCSLAM_TINY_SURVEY}' --workspace_path '${DCSLAM_TINY_WORKSPACE}'")
+set_tests_properties(fixture_tiny_mapping PROPERTIES
+                     FIXTURES_SETUP tiny_mapping FIXTURES_REQUIRED tiny_survey
+                     TIMEOUT 600 LABELS integration)
+dcslam_add_test(NAME documentation_mapper_test
+                SRCS documentation_mapper_test.cc
+                DEPS dcslam_dataset dcslam_database dcslam_reconstruction
+                     dcslam_geometry dcslam_util
+                LABELS integration TIMEOUT 900 FIXTURES_REQUIRED tiny_mapping
+                ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY}
+                            DCSLAM_TINY_WORKSPACE=${DCSLAM_TINY_WORKSPACE})
