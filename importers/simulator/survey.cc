@@ -22,8 +22,7 @@ namespace dcslam {
 namespace {
 
 std::vector<std::pair<double, double>> FailureSpans(
-    const LocalizationFailureOptions& o, const SurveyPath& path,
-    double duration_s) {
+    const CameraFailureOptions& o, const SurveyPath& path, double duration_s) {
   // Centred on passes spread over the survey: losses happen mid-walk.
   std::vector<std::pair<double, double>> spans;
   const auto passes = path.PassTimeSpans();
@@ -195,13 +194,26 @@ class FrameRenderer {
   }
 
  private:
+  bool Lost(int camera, double t_s) const {
+    if (!o_.failures.Affects(camera)) return false;
+    for (const auto& [t0, t1] : failures_) {
+      if (t_s >= t0 && t_s < t1) return true;
+    }
+    return false;
+  }
+
   void RenderDocumentation(const FrameJob& job, double t_s,
                            FrameResult* result) const {
-    const double gain = Gain(HashCombine(seed_, 2), t_s, o_);
-    const RenderedImage img = RenderImage(
+    const bool lost = Lost(2, t_s);
+    double gain = Gain(HashCombine(seed_, 2), t_s, o_);
+    if (lost && o_.failures.kind == "dark") gain *= 0.02;
+    RenderedImage img = RenderImage(
         scene_, doc_rays_,
         ExposurePoses(path_, rig_.WalkerFromCam2(), t_s, o_.doc_render),
         o_.doc_render, gain, HashCombine(seed_, 2000000 + job.index));
+    if (lost && o_.failures.kind == "occluded") {
+      ApplyOcclusion(&img.image, HashCombine(seed_, 2000000 + job.index));
+    }
     result->bytes += output_.WriteImage(
         2, std::to_string(job.timestamp_ns) + "." + o_.doc_image_format,
         img.image, o_.jpeg_quality);
@@ -212,8 +224,7 @@ class FrameRenderer {
 
   void RenderStereo(const FrameJob& job, double t_s,
                     FrameResult* result) const {
-    bool lost = false;
-    for (const auto& [t0, t1] : failures_) lost |= t_s >= t0 && t_s < t1;
+    const bool lost = Lost(0, t_s);
     double gain = Gain(HashCombine(seed_, 0), t_s, o_);
     if (lost && o_.failures.kind == "dark") gain *= 0.02;
     for (int cam = 0; cam < 2; ++cam) {
@@ -310,6 +321,7 @@ Json SimulateSurvey(const SurveyOptions& input) {
   report["num_tags"] = static_cast<int64_t>(scene->tags().size());
   report["num_objects"] = static_cast<int64_t>(scene->shapes().size());
   report["failure_spans_s"] = FailureSpansJson(truth.failures);
+  report["failure_camera"] = options.failures.camera;
   report["auto_exposure"] = scene->auto_exposure();
   report["scene_build_s"] = scene_s;
   report["render_wall_s"] = render_s;

@@ -14,12 +14,19 @@
 
 namespace dcslam {
 
-struct LocalizationFailureOptions {
-  // Spans where the stereo camera sees nothing useful, to exercise
-  // sub-maps: "dark" (lens covered) or "occluded" (something right in front).
+struct CameraFailureOptions {
+  // Spans where a camera sees nothing useful, to exercise sub-maps and
+  // fragments: "dark" (lens covered) or "occluded" (something right in
+  // front), on the "localization" (stereo) camera, the "documentation"
+  // camera or "both".
   int num_failures = 0;
   double duration_s = 1.0;
   std::string kind = "dark";
+  std::string camera = "localization";
+  bool Affects(int camera_index) const {
+    return camera == "both" ||
+           (camera == "documentation") == (camera_index == 2);
+  }
 
   void Check() const;
 };
@@ -46,7 +53,7 @@ struct SurveyOptions {
   SurveyRigOptions rig;
   RenderOptions loc_render;
   RenderOptions doc_render;
-  LocalizationFailureOptions failures;
+  CameraFailureOptions failures;
 
   SurveyOptions();
   void Check() const;

@@ -7,7 +7,7 @@
 
 namespace dcslam {
 
-void LocalizationFailureOptions::Check() const {
+void CameraFailureOptions::Check() const {
   DCSLAM_CHECK(
       num_failures >= 0 && num_failures <= 100,
       "Failures.num_failures must be in [0, 100], got " << num_failures);
@@ -15,6 +15,10 @@ void LocalizationFailureOptions::Check() const {
                "Failures.duration_s must be in (0, 30], got " << duration_s);
   DCSLAM_CHECK(kind == "dark" || kind == "occluded",
                "Failures.kind must be dark or occluded, got '" << kind << "'");
+  DCSLAM_CHECK(
+      camera == "localization" || camera == "documentation" || camera == "both",
+      "Failures.camera must be localization, documentation or both, got '"
+          << camera << "'");
 }
 
 SurveyOptions::SurveyOptions() {

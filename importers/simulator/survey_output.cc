@@ -81,12 +81,15 @@ std::string TruthYaml(const SurveyOptions& o, const SurveyTruth& truth) {
     }
     y << "]}\n";
   }
+  // Failure spans (path seconds) on `failure_camera`; the key keeps its
+  // name from when only the localization camera could fail.
   y << "localization_failures_s: [";
   for (size_t i = 0; i < truth.failures.size(); ++i) {
     y << (i ? ", " : "") << "[" << Num(truth.failures[i].first) << ", "
       << Num(truth.failures[i].second) << "]";
   }
-  y << "]\n";
+  y << "]\n"
+    << "failure_camera: " << o.failures.camera << "\n";
   return y.str();
 }
 

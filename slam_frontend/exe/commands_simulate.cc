@@ -146,6 +146,8 @@ int RunSimulateSurvey(int argc, char** argv) {
                      "localization failure spans");
   m.AddDefaultOption("Failures.duration_s", &o.failures.duration_s);
   m.AddDefaultOption("Failures.kind", &o.failures.kind, "dark | occluded");
+  m.AddDefaultOption("Failures.camera", &o.failures.camera,
+                     "localization | documentation | both");
   m.AddDefaultOption("Report.orb_stats_every", &o.orb_stats_every);
   if (!m.Parse(argc, argv)) return EXIT_SUCCESS;
   DCSLAM_CHECK(preset == o.preset && scene == o.scene.scene,
