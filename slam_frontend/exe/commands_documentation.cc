@@ -1,5 +1,7 @@
 // documentation_mapper: monocular SLAM of the documentation camera guided
 // by the localization trajectory already in the workspace.
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
 
 #include "colmap_ext/util/check.h"
@@ -78,6 +80,7 @@ int RunDocumentationMapperCommand(int argc, char** argv) {
   DocumentationMapperOptions mapper = DefaultDocumentationMapperOptions();
   mapper.features.extractor.max_num_features = 2000;
   DocumentationOutputOptions output;
+  std::string time_offset_s;
   OptionManager options(
       "documentation_mapper",
       "Monocular SLAM of the documentation camera (cam2 of DATASET) guided by "
@@ -89,6 +92,10 @@ int RunDocumentationMapperCommand(int argc, char** argv) {
   options.AddRequiredOption("workspace_path", &workspace_path);
   options.AddDefaultOption("vocabulary_path", &vocabulary_path);
   options.AddDefaultOption("overwrite", &overwrite);
+  options.AddDefaultOption(
+      "Documentation.time_offset_s", &time_offset_s,
+      "clock offset (documentation time + offset = localization time); "
+      "empty: time_offset_prior_s of cam2/sensor.yaml");
   AddDocumentationOptions(&options, &mapper);
   options.AddDefaultOption("Output.min_pair_landmarks",
                            &output.min_pair_landmarks,
@@ -112,12 +119,20 @@ int RunDocumentationMapperCommand(int argc, char** argv) {
       ReadLocalizationTrajectory(workspace.DatabasePath());
   const SensorConfig& sensor = dataset.cam2->sensor;
   std::vector<std::string> warnings = dataset.warnings;
-  if (!sensor.time_offset_prior_s) {
+  double offset_s = sensor.time_offset_prior_s.value_or(0.0);
+  if (!time_offset_s.empty()) {
+    char* end = nullptr;
+    offset_s = std::strtod(time_offset_s.c_str(), &end);
+    DCSLAM_CHECK(end != time_offset_s.c_str() && *end == '\0' &&
+                     std::isfinite(offset_s) && std::abs(offset_s) < 3600,
+                 "--Documentation.time_offset_s must be a number of seconds, "
+                 "got '"
+                     << time_offset_s << "'");
+  } else if (!sensor.time_offset_prior_s) {
     warnings.push_back(dataset.cam2->name +
                        "/sensor.yaml has no time_offset_prior_s; using 0");
   }
-  const int64_t offset_ns = static_cast<int64_t>(
-      std::llround(sensor.time_offset_prior_s.value_or(0.0) * 1e9));
+  const int64_t offset_ns = static_cast<int64_t>(std::llround(offset_s * 1e9));
   DCSLAM_LOG(INFO) << "loading vocabulary " << vocabulary_path;
   const Vocabulary vocabulary = Vocabulary::Load(vocabulary_path);
 
@@ -132,6 +147,7 @@ int RunDocumentationMapperCommand(int argc, char** argv) {
   report["mode"] =
       mapper.tracking.trajectory_guided ? "trajectory_guided" : "paper";
   report["vocabulary_path"] = vocabulary_path;
+  report["time_offset_s"] = offset_s;
   Json warnings_json = Json::Array();
   for (const std::string& w : run.warnings) warnings_json.push_back(w);
   report["warnings"] = warnings_json;
