@@ -12,3 +12,7 @@ dcslam_add_test(NAME documentation_trajectory_prior_test
                 SRCS trajectory_prior_test.cc DEPS dcslam_documentation)
 dcslam_add_test(NAME documentation_output_test
                 SRCS documentation_output_test.cc DEPS dcslam_documentation)
+dcslam_add_test(NAME documentation_doc_init_matching_test
+                SRCS doc_init_matching_test.cc DEPS dcslam_documentation)
+dcslam_add_test(NAME documentation_doc_tracker_test
+                SRCS doc_tracker_test.cc DEPS dcslam_documentation)
