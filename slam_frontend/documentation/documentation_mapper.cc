@@ -103,13 +103,7 @@ Json BuildReport(const DocumentationRun& run, const StageTimer& timer,
   }
   report["fragments"] = fragments;
   report["untracked"] = untracked;
-  Json mapping_json = Json::Object();
-  mapping_json["num_keyframes"] = mapping.num_keyframes;
-  mapping_json["num_triangulated"] = mapping.num_triangulated;
-  mapping_json["num_fused"] = mapping.num_fused;
-  mapping_json["num_culled_landmarks"] = mapping.num_culled_landmarks;
-  mapping_json["num_bundle_adjustments"] = mapping.num_bundle_adjustments;
-  report["local_mapping"] = mapping_json;
+  report["local_mapping"] = mapping.ToJson();
   report["num_landmarks"] = static_cast<int64_t>(run.map->NumLandmarks());
   report["timings_ms"] = timer.ToJson();
   report["wall_time_s"] = wall_s;

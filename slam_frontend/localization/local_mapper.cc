@@ -5,6 +5,19 @@
 
 namespace dcslam {
 
+Json LocalMapperStats::ToJson() const {
+  Json json = Json::Object();
+  json["num_keyframes"] = num_keyframes;
+  json["num_triangulated"] = num_triangulated;
+  json["num_fused"] = num_fused;
+  json["num_culled_keyframes"] = num_culled_keyframes;
+  json["num_culled_landmarks"] = num_culled_landmarks;
+  json["num_local_bundle_adjustments"] = num_bundle_adjustments;
+  json["num_interrupted_bundle_adjustments"] =
+      num_interrupted_bundle_adjustments;
+  return json;
+}
+
 void LocalMapperOptions::Check() const {
   DCSLAM_CHECK(num_triangulation_neighbors > 0 && num_fusion_neighbors > 0 &&
                    num_second_fusion_neighbors >= 0,

@@ -50,6 +50,7 @@ struct LocalMapperStats {
   int num_culled_landmarks = 0;
   int num_bundle_adjustments = 0;
   int num_interrupted_bundle_adjustments = 0;
+  Json ToJson() const;  // For run reports.
 };
 
 class LocalMapper : public KeyframeSink {

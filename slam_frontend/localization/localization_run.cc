@@ -63,15 +63,7 @@ Json BuildReport(const LocalizationRun& run, const StageTimer& timer,
     spans.push_back(span);
   }
   report["lost_spans_s"] = spans;
-  Json mapping_json = Json::Object();
-  mapping_json["num_triangulated"] = mapping.num_triangulated;
-  mapping_json["num_fused"] = mapping.num_fused;
-  mapping_json["num_culled_keyframes"] = mapping.num_culled_keyframes;
-  mapping_json["num_culled_landmarks"] = mapping.num_culled_landmarks;
-  mapping_json["num_local_bundle_adjustments"] = mapping.num_bundle_adjustments;
-  mapping_json["num_interrupted_bundle_adjustments"] =
-      mapping.num_interrupted_bundle_adjustments;
-  report["mapping"] = mapping_json;
+  report["mapping"] = mapping.ToJson();
   report["timings"] = timer.ToJson();
   report["wall_time_s"] = wall_s;
   const double duration_s =
