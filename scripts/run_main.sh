@@ -7,6 +7,9 @@
 #   2. dcslam validates it as a dataset,
 #   3. the localization SLAM maps the stereo camera (dcslam
 #      localization_mapper) and its trajectory is scored against the truth,
+#   3b. the documentation SLAM maps the downward camera guided by that
+#      trajectory into fragment models (dcslam documentation_mapper), each
+#      scored against the truth,
 #   4. stock COLMAP (CPU SIFT, sequential matching, mapper) reconstructs the
 #      documentation images and is scored against the truth,
 #   5. COLMAP interop: a synthetic survey written by dcslam as a COLMAP
@@ -35,6 +38,27 @@ fi
   --reference_path "$DATASET/groundtruth/cam0.txt" \
   --output_path "$WS/reports/localization_accuracy.json" > /dev/null
 python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print("localization ATE RMSE %.1f mm over %.2f m (%.3f%% of path)" % (1e3*r["ate_translation_m"]["rmse"], r["path_length_m"], r["ate_rmse_percent_of_path"]))' "$WS/reports/localization_accuracy.json"
+# 3b.
+"$DCSLAM" documentation_mapper --dataset_path "$DATASET" --workspace_path "$WS" \
+  --overwrite 1
+for fragment in "$WS"/fragments/*/; do
+  k="$(basename "$fragment")"
+  "$DCSLAM" model_comparer --input_path "$fragment" \
+    --reference_path "$DATASET/groundtruth/sparse_cam2" \
+    --output_path "$WS/reports/documentation_fragment_${k}_accuracy.json" > /dev/null
+done
+python3 - "$WS" <<'PY'
+import glob, json, sys
+ws = sys.argv[1]
+r = json.load(open(ws + "/reports/documentation_mapper.json"))
+print("documentation: %d of %d images in %d fragment(s), %.2f s per image" % (
+    r["num_tracked"], r["num_images"], r["num_fragments"], r["time_per_image_s"]))
+for path in sorted(glob.glob(ws + "/reports/documentation_fragment_*_accuracy.json")):
+    a = json.load(open(path))
+    print("  %s: %d images, camera RMSE %.1f mm of %.2f m extent, scale %.4f" % (
+        path.split("/")[-1], a["num_common_images"], 1e3 * a["position_rmse_m"],
+        a["reference_extent_m"], a["scale"]))
+PY
 # 4.
 python3 benchmarks/simulator/sfm_on_surveys.py --dataset_path "$DATASET" \
   --output_path "$WS/colmap_sfm" --matcher sequential --dcslam "$DCSLAM"
@@ -56,7 +80,9 @@ colmap mapper --database_path "$SYN/database.db" --image_path "$SYN/images" \
 echo "Main job done."
 echo "  survey:        $DATASET (report: $DATASET/reports/simulate_survey.json)"
 echo "  localization:  $WS/localization/trajectory.txt (report: $WS/reports/localization_mapper.json, accuracy: $WS/reports/localization_accuracy.json)"
+echo "  documentation: $WS/fragments/ (report: $WS/reports/documentation_mapper.json, accuracy: $WS/reports/documentation_fragment_*_accuracy.json)"
 echo "  COLMAP on it:  $WS/colmap_sfm/summary.json"
 echo "  interop check: $SYN/reports/model_comparer.json"
 echo "Open the localization keyframes with: colmap gui --database_path $WS/database.db --image_path $DATASET --import_path $WS/localization/sparse/0"
+echo "Open a documentation fragment with: colmap gui --database_path $WS/database.db --image_path $DATASET --import_path $WS/fragments/0"
 echo "Open COLMAP's model with: colmap gui --database_path $WS/colmap_sfm/lawn_seed1/colmap/database.db --image_path $DATASET --import_path $WS/colmap_sfm/lawn_seed1/colmap/sparse/0"

@@ -98,6 +98,8 @@ DocTrackResult DocTracker::Track(SlamFrame frame) {
       result.tracked = true;
       result.num_inliers = num_inliers_;
       result.new_keyframes.push_back(AddKeyframe(current_, true));
+    } else if (options_.trajectory_guided) {
+      result.tracked = RestartFromFailures(&result);
     }
   } else {
     result.tracked = Initialize(&result);
@@ -123,6 +125,24 @@ DocTrackResult DocTracker::Track(SlamFrame frame) {
     }
   }
   return result;
+}
+
+// While the fragment is failing (fewer than max_failed_frames), the failed
+// images may already start the next fragment: then the current one ends
+// early instead of losing the images until the limit. The reference is the
+// failed image with the most features (a dimmed image makes a poor one).
+bool DocTracker::RestartFromFailures(DocTrackResult* result) {
+  if (!has_init_reference_ ||
+      init_reference_.size() * 3 < current_.size() * 2) {
+    init_reference_ = current_;
+    has_init_reference_ = true;
+    init_attempts_ = 0;
+    return false;
+  }
+  const std::string tracking_failure = result->failure;
+  if (Initialize(result)) return true;
+  result->failure = tracking_failure;
+  return false;
 }
 
 void DocTracker::Remember(const SlamFrame& frame) {

@@ -132,6 +132,7 @@ class DocTracker {
   // Inlier check, then the local map; sets *failure when false.
   bool FinishTracking(int inliers, std::string* failure);
   bool TrackLocalMap(double radius_factor);
+  bool RestartFromFailures(DocTrackResult* result);
   void Remember(const SlamFrame& frame);
   void TrackPending(DocTrackResult* result);
   void EndFragment(const std::string& reason, DocTrackResult* result);

@@ -77,6 +77,11 @@ bool DocTracker::Initialize(DocTrackResult* result) {
       InitializeTwoView(two_view_camera, points1, points2, two_view);
   if (!solution.success) return RejectInitialization(solution.failure, result);
   const double scale = baseline / solution.cam2_from_cam1.translation.norm();
+  if (active_) {
+    EndFragment("a new fragment started after " +
+                    std::to_string(failed_frames_ + 1) + " failed image(s)",
+                result);
+  }
   result->new_keyframes = {StartFragment(&reference, world_from_reference,
                                          solution.cam2_from_cam1, matches,
                                          solution, scale)};

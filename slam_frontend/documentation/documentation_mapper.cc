@@ -1,5 +1,6 @@
 #include "slam_frontend/documentation/documentation_mapper.h"
 
+#include <cmath>
 #include <future>
 
 #include "colmap_ext/util/check.h"
@@ -129,6 +130,19 @@ void DocumentationMapperOptions::Check() const {
   mapping.Check();
   DCSLAM_CHECK(early_rescale_distance_m >= 0,
                "Documentation.early_rescale_distance_m must be >= 0");
+  DCSLAM_CHECK(min_inlier_fraction >= 0 && min_inlier_fraction < 1,
+               "Documentation.min_inlier_fraction must be in [0, 1)");
+}
+
+DocTrackerOptions ResolvedTrackerOptions(
+    const DocumentationMapperOptions& options) {
+  DocTrackerOptions tracking = options.tracking;
+  tracking.min_local_map_inliers =
+      std::max(tracking.min_local_map_inliers,
+               static_cast<int>(
+                   std::lround(options.min_inlier_fraction *
+                               options.features.extractor.max_num_features)));
+  return tracking;
 }
 
 DocumentationMapperOptions DefaultDocumentationMapperOptions() {
@@ -173,8 +187,8 @@ DocumentationMapperRun::DocumentationMapperRun(
       run_(NewRun()),
       prior_(&trajectory, cam0_from_cam2, time_offset_ns),
       mapper_(options.mapping, run_.map.get()),
-      tracker_(options.tracking, run_.map.get(), &prior_, &vocabulary,
-               &mapper_) {
+      tracker_(ResolvedTrackerOptions(options), run_.map.get(), &prior_,
+               &vocabulary, &mapper_) {
   run_.camera = MakeDocumentationCamera(camera, options.features);
 }
 
@@ -291,7 +305,7 @@ void DocumentationMapperRun::CloseFragment(int fragment_id,
                                            const std::string& reason) {
   FragmentRecord& fragment = run_.fragments.at(fragment_id);
   fragment.end_reason = reason;
-  mapper_.WaitUntilIdle();
+  mapper_.ProcessQueued();  // Synchronous: also a new fragment's keyframes.
   std::lock_guard<std::mutex> lock(run_.map->mutex());
   if (options_.fragment_bundle_adjustment) {
     Timer timer;

@@ -30,9 +30,18 @@ struct DocumentationMapperOptions {
   // Also rescale a fragment once, while it is tracked, when its camera is
   // this far (m, along the trajectory) from its first image; 0 disables.
   double early_rescale_distance_m = 0.5;
+  // A frame counts as tracked with at least max(tracking's
+  // min_local_map_inliers, this fraction of the feature budget) local-map
+  // inliers. A frame that is nearly dark still has a few hundred weak
+  // features, and accepting it on 30 chance inliers corrupts the fragment.
+  double min_inlier_fraction = 0.05;
   bool show_progress = true;
   void Check() const;
 };
+
+// The tracker options the mapper runs with (min_inlier_fraction applied).
+DocTrackerOptions ResolvedTrackerOptions(
+    const DocumentationMapperOptions& options);
 
 // Fills mapping options that differ for the monocular documentation map
 // (young-landmark rule, no keyframe culling).

@@ -30,6 +30,10 @@ void AddDocumentationOptions(OptionManager* m, DocumentationMapperOptions* o) {
                       &o->fragment_bundle_adjustment);
   m->AddDefaultOption("Documentation.rescale_fragments", &o->rescale_fragments,
                       "scale each fragment by the trajectory's distance");
+  m->AddDefaultOption("Documentation.min_inlier_fraction",
+                      &o->min_inlier_fraction,
+                      "of num_features: local-map inliers a tracked image "
+                      "needs at least");
   m->AddDefaultOption("Documentation.early_rescale_distance_m",
                       &o->early_rescale_distance_m, "0 disables");
   AddExtractionOptions(m, &o->features.extractor);
