@@ -13,6 +13,10 @@ its localization camera once with `dcslam localization_mapper`, then runs
   paper      the paper's behaviour: constant-velocity prediction, window
              matching at initialization, a fragment ends at the first failure
 
+With --offset_errors_s E1,E2,... the guided mode also runs with the
+clock-offset prior of cam2/sensor.yaml shifted by each error (modes
+guided_dt<E>), to show how a wrong prior degrades the fragments.
+
 Each fragment model is scored with `dcslam model_comparer` against
 groundtruth/sparse_cam2 (Sim3 on camera centres): position RMSE as a fraction
 of the fragment's extent, and its scale error.
@@ -62,13 +66,32 @@ def score_fragment(dcslam, dataset, model, output, log):
         return json.load(f)
 
 
+def offset_prior(dataset):
+    """time_offset_prior_s of the dataset's cam2/sensor.yaml."""
+    with open(os.path.join(dataset, "cam2", "sensor.yaml")) as f:
+        for line in f:
+            if line.startswith("time_offset_prior_s:"):
+                return float(line.split(":")[1].split("#")[0])
+    sys.exit("ERROR: %s/cam2/sensor.yaml has no time_offset_prior_s" %
+             dataset)
+
+
+def mode_args(mode, dataset):
+    if mode.startswith("guided_dt"):
+        error = float(mode[len("guided_dt"):])
+        return ["--Documentation.time_offset_s",
+                repr(offset_prior(dataset) + error)]
+    return MODES[mode]
+
+
 def map_documentation(args, dcslam, dataset, base, workspace, mode, log):
     if os.path.exists(workspace):
         shutil.rmtree(workspace)
     shutil.copytree(base, workspace)
     start = time.monotonic()
     run([dcslam, "documentation_mapper", "--dataset_path", dataset,
-         "--workspace_path", workspace] + MODES[mode] + args.mapper_args, log)
+         "--workspace_path", workspace] + mode_args(mode, dataset) +
+        args.mapper_args, log)
     wall = time.monotonic() - start
     with open(os.path.join(workspace, "reports",
                            "documentation_mapper.json")) as f:
@@ -134,6 +157,9 @@ def main():
     parser.add_argument("--scenes", default="lawn,marsh")
     parser.add_argument("--seeds", default="1")
     parser.add_argument("--modes", default=",".join(MODES))
+    parser.add_argument("--offset_errors_s", default="",
+                        help="comma list: also run guided with the clock "
+                        "offset prior shifted by these errors")
     parser.add_argument("--loc_config", default="640x360@20",
                         help="localization camera WIDTHxHEIGHT@FPS")
     parser.add_argument("--dataset_root", default="",
@@ -151,6 +177,8 @@ def main():
     dcslam = find_dcslam(args.dcslam)
     os.makedirs(args.output_path, exist_ok=True)
     dataset_root = args.dataset_root or args.output_path
+    modes = args.modes.split(",") + [
+        "guided_dt%g" % float(e) for e in args.offset_errors_s.split(",") if e]
     results = []
     for scene in args.scenes.split(","):
         for seed in [int(s) for s in args.seeds.split(",")]:
@@ -163,7 +191,7 @@ def main():
             if not os.path.exists(os.path.join(base, "database.db")):
                 run([dcslam, "localization_mapper", "--dataset_path", dataset,
                      "--workspace_path", base, "--overwrite", "1"], log)
-            for mode in args.modes.split(","):
+            for mode in modes:
                 workspace = os.path.join(args.output_path, tag + "_" + mode)
                 wall, report, scores = map_documentation(
                     args, dcslam, dataset, base, workspace, mode, log)

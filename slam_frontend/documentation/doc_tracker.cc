@@ -48,6 +48,8 @@ void DocTrackerOptions::Check() const {
                "DocTracking.local_map_nn_ratio must be in (0, 1]");
   DCSLAM_CHECK(local_map_radius_factor > 0 && recovery_radius_factor > 0,
                "DocTracking: radius factors must be > 0");
+  DCSLAM_CHECK(reentry_inlier_factor >= 1,
+               "DocTracking.reentry_inlier_factor must be >= 1");
   DCSLAM_CHECK(max_pending_frames >= 0,
                "DocTracking.max_pending_frames must be >= 0");
   DCSLAM_CHECK(max_local_keyframes > 0,
@@ -249,22 +251,24 @@ std::shared_ptr<Keyframe> DocTracker::AddKeyframe(const SlamFrame& frame,
   return keyframe;
 }
 
-bool DocTracker::PredictPose(Rigid3d* cam_from_world) const {
-  const Rigid3d& last_pose = last_keyframe_->cam_from_world;
-  if (options_.trajectory_guided) {
-    Rigid3d world_from_last, cur_from_world_prior;
-    if (prior_->WorldFromDoc(last_keyframe_->timestamp_ns(),
-                             &world_from_last) &&
-        prior_->DocFromWorld(current_.timestamp_ns, &cur_from_world_prior)) {
-      *cam_from_world = cur_from_world_prior * world_from_last * last_pose;
-      return true;
-    }
-  }
-  if (!has_velocity_) {
-    *cam_from_world = last_pose;
+// The trajectory's motion since the last tracked image, applied to its
+// estimate; false without a trajectory pose at either time.
+bool DocTracker::PredictFromTrajectory(Rigid3d* cam_from_world) const {
+  Rigid3d world_from_last, cur_from_world_prior;
+  if (!prior_->WorldFromDoc(last_keyframe_->timestamp_ns(), &world_from_last) ||
+      !prior_->DocFromWorld(current_.timestamp_ns, &cur_from_world_prior)) {
     return false;
   }
-  Rigid3d pose = last_pose;
+  *cam_from_world =
+      cur_from_world_prior * world_from_last * last_keyframe_->cam_from_world;
+  return true;
+}
+
+// Constant velocity per image since the last tracked one; false without a
+// velocity.
+bool DocTracker::PredictFromVelocity(Rigid3d* cam_from_world) const {
+  if (!has_velocity_) return false;
+  Rigid3d pose = last_keyframe_->cam_from_world;
   for (uint64_t k = last_keyframe_->frame_index(); k < current_.index; ++k) {
     pose = velocity_ * pose;
   }
@@ -272,15 +276,53 @@ bool DocTracker::PredictPose(Rigid3d* cam_from_world) const {
   return true;
 }
 
+// Guided mode tracks from both the trajectory's prediction and constant
+// velocity and keeps the result with more inliers: with a clock offset off
+// by a few tenths of a second the trajectory mispredicts turns, which the
+// images' own motion still follows, and on repetitive ground a poor
+// prediction can lock onto a shifted copy of the texture with fewer
+// inliers than the true pose.
 bool DocTracker::TrackFrame(std::string* failure) {
+  std::vector<Rigid3d> predictions;
   Rigid3d predicted;
-  PredictPose(&predicted);
+  if (options_.trajectory_guided && PredictFromTrajectory(&predicted)) {
+    predictions.push_back(predicted);
+  }
+  if (PredictFromVelocity(&predicted)) predictions.push_back(predicted);
+  if (predictions.empty()) {
+    predictions.push_back(last_keyframe_->cam_from_world);
+  }
+  SlamFrame best;
+  int best_inliers = -1;
+  for (const Rigid3d& prediction : predictions) {
+    current_.ResetMatches();
+    if (TrackFrom(prediction, failure) && num_inliers_ > best_inliers) {
+      best_inliers = num_inliers_;
+      best = current_;
+    }
+  }
+  if (best_inliers < 0) return false;
+  // Across a gap only few old landmarks overlap the new view, and a pose
+  // resting on them passes its error (scale above all) to everything
+  // triangulated next: re-entering the fragment takes stronger evidence,
+  // else the next fragment starts.
+  if (failed_frames_ > 0 && best_inliers < options_.reentry_inlier_factor *
+                                               options_.min_local_map_inliers) {
+    *failure = "re-entry after " + std::to_string(failed_frames_) +
+               " failed image(s): " + std::to_string(best_inliers) + " inliers";
+    return false;
+  }
+  current_ = std::move(best);
+  num_inliers_ = best_inliers;
+  return true;
+}
+
+bool DocTracker::TrackFrom(const Rigid3d& predicted, std::string* failure) {
   current_.cam_from_world = predicted;
   current_.has_pose = true;
   const double th = ProjectionTh();
   const std::vector<std::shared_ptr<Landmark>> last_landmarks =
       KeyframeLandmarks(*last_keyframe_);
-
   int inliers = 0;
   if (last_was_tracked_) {
     SearchLocalLandmarks(matcher_, last_landmarks, static_cast<float>(th),

@@ -8,9 +8,10 @@
 // Two modes:
 // - trajectory-guided (default): the prediction is the trajectory's motion
 //   X_l(t_i) * T_dl since the last tracked frame, applied to that frame's
-//   estimate; the initialization matches along the predicted epipolar
-//   lines; a fragment ends only after `max_failed_frames` consecutive
-//   failures, and frames after a failure are tracked from the prediction.
+//   estimate (then constant velocity if that fails); the initialization matches
+//   along the predicted epipolar lines; a fragment ends only after
+//   `max_failed_frames` consecutive failures, and frames after a failure are
+//   tracked from the prediction.
 // - paper: a constant-velocity prediction, window matching at
 //   initialization, and a fragment ends at the first failure.
 #pragma once
@@ -67,6 +68,9 @@ struct DocTrackerOptions {
   // this radius factor.
   double recovery_radius_factor = 3.0;
   int max_local_keyframes = 40;
+  // After failed frames, the fragment is re-entered only with this many
+  // times min_local_map_inliers.
+  double reentry_inlier_factor = 2.0;
   // Guided mode: untracked frames kept for a retry once the fragment has
   // keyframes on both sides of them (or a new fragment starts next to
   // them); 0 disables.
@@ -125,7 +129,9 @@ class DocTracker {
                                           const TwoViewResult& two_view,
                                           double scale);
   bool TrackFrame(std::string* failure);
-  bool PredictPose(Rigid3d* cam_from_world) const;
+  bool TrackFrom(const Rigid3d& predicted, std::string* failure);
+  bool PredictFromTrajectory(Rigid3d* cam_from_world) const;
+  bool PredictFromVelocity(Rigid3d* cam_from_world) const;
   // Matches the neighbourhood of `anchor` from the predicted pose and
   // optimizes; returns the inliers.
   int TrackAround(const Keyframe& anchor, const Rigid3d& predicted);

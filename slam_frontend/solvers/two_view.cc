@@ -320,31 +320,56 @@ void SelectMotion(const std::vector<Rigid3d>& motions, double second_ratio,
     return;
   }
   const double sigma = options.sigma_px;
-  std::vector<int> good(motions.size(), -1);  // -1: excluded by the prior.
-  int best = -1;
+  std::vector<int> good(motions.size());
   for (size_t i = 0; i < motions.size(); ++i) {
-    if (options.motion_prior && !AgreesWithPrior(motions[i], options)) {
-      continue;
-    }
     good[i] = CheckMotion(motions[i], Triangulation::kMidpoint, matches,
                           result->inliers, sigma)
                   .num_good;
-    if (best < 0 || good[i] > good[best]) best = static_cast<int>(i);
   }
-  if (best < 0) {
-    result->failure = Describe("disagrees with the prior",
-                               std::to_string(motions.size()) +
-                                   " motion candidates, none within the "
-                                   "prior's rotation/direction bounds");
-    return;
-  }
-  // The runner-up among the motions that really differ from the winner
-  // (noise splits a descent's single H motion into two close ones).
-  int second = 0;
-  for (size_t i = 0; i < motions.size(); ++i) {
-    if (static_cast<int>(i) != best &&
-        !SameMotion(motions[i], motions[best])) {
-      second = std::max(second, good[i]);
+  // The winner among the candidates `allowed`, and the runner-up among the
+  // allowed motions that really differ from it (noise splits a descent's
+  // single H motion into two close ones).
+  auto select = [&](auto allowed, int* best, int* second) {
+    *best = -1;
+    *second = 0;
+    for (size_t i = 0; i < motions.size(); ++i) {
+      if (allowed(i) && (*best < 0 || good[i] > good[*best])) {
+        *best = static_cast<int>(i);
+      }
+    }
+    if (*best < 0) return;
+    for (size_t i = 0; i < motions.size(); ++i) {
+      if (allowed(i) && static_cast<int>(i) != *best &&
+          !SameMotion(motions[i], motions[*best])) {
+        *second = std::max(*second, good[i]);
+      }
+    }
+  };
+  int best = -1, second = 0;
+  select([](size_t) { return true; }, &best, &second);
+  if (options.motion_prior) {
+    // The prior only settles ties: a clear winner that contradicts it is a
+    // failure, never a reason to take a loser that agrees with it (a prior
+    // off in time at a turn agrees with wrong motions).
+    const bool clear = second <= second_ratio * good[best];
+    if (clear && !AgreesWithPrior(motions[best], options)) {
+      result->failure =
+          Describe("disagrees with the prior",
+                   "the clear winner among " + std::to_string(motions.size()) +
+                       " motion candidates is outside "
+                       "the prior's bounds");
+      return;
+    }
+    if (!clear) {
+      select([&](size_t i) { return AgreesWithPrior(motions[i], options); },
+             &best, &second);
+    }
+    if (best < 0) {
+      result->failure = Describe("disagrees with the prior",
+                                 std::to_string(motions.size()) +
+                                     " motion candidates, none within the "
+                                     "prior's rotation/direction bounds");
+      return;
     }
   }
   const Rigid3d& motion = motions[best];
@@ -431,9 +456,9 @@ void TwoViewOptions::Check() const {
   DCSLAM_CHECK(min_triangulated_fraction >= 0 && min_triangulated_fraction <= 1,
                "two-view min_triangulated_fraction must be in [0, 1], got "
                    << min_triangulated_fraction);
-  DCSLAM_CHECK(!motion_prior || (motion_prior->translation.norm() > 0 &&
-                                  max_prior_rotation_deg > 0 &&
-                                  max_prior_direction_deg > 0),
+  DCSLAM_CHECK(!motion_prior ||
+                   (motion_prior->translation.norm() > 0 &&
+                    max_prior_rotation_deg > 0 && max_prior_direction_deg > 0),
                "two-view motion_prior needs a translation and positive "
                "bounds");
   DCSLAM_CHECK(homography_ratio_threshold > 0 && homography_ratio_threshold < 1,

@@ -37,10 +37,12 @@ struct TwoViewOptions {
   // Choose H when RH = SH / (SH + SF) > this (ORB-SLAM2: 0.40).
   double homography_ratio_threshold = 0.40;
   uint64_t random_seed = 0;
-  // An expected motion (e.g. from another sensor): motion candidates
-  // farther from it than these angles are discarded before the winner and
-  // the ambiguity test, so a planar scene's two homography motions no
-  // longer tie. Only the translation direction is compared.
+  // An expected motion (e.g. from another sensor) that settles ties: when
+  // the winner is ambiguous, the candidates farther from the prior than
+  // these angles are discarded and the choice is made again, so a planar
+  // scene's two homography motions no longer tie. A clear winner outside
+  // the bounds fails ("disagrees with the prior"). Only the translation
+  // direction is compared.
   std::optional<Rigid3d> motion_prior;
   double max_prior_rotation_deg = 5.0;
   double max_prior_direction_deg = 30.0;
