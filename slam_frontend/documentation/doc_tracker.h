@@ -122,12 +122,11 @@ class DocTracker {
  private:
   bool Initialize(DocTrackResult* result);
   bool RejectInitialization(const std::string& reason, DocTrackResult* result);
-  std::shared_ptr<Keyframe> StartFragment(SlamFrame* reference,
-                                          const Rigid3d& world_from_reference,
-                                          const Rigid3d& current_from_reference,
-                                          const FeatureMatches& matches,
-                                          const TwoViewResult& two_view,
-                                          double scale);
+  // Returns the reference's and the current frame's keyframes.
+  std::vector<std::shared_ptr<Keyframe>> StartFragment(
+      SlamFrame* reference, const Rigid3d& world_from_reference,
+      const Rigid3d& current_from_reference, const FeatureMatches& matches,
+      const TwoViewResult& two_view, double scale);
   bool TrackFrame(std::string* failure);
   bool TrackFrom(const Rigid3d& predicted, std::string* failure);
   bool PredictFromTrajectory(Rigid3d* cam_from_world) const;

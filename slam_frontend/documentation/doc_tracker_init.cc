@@ -82,17 +82,16 @@ bool DocTracker::Initialize(DocTrackResult* result) {
                     std::to_string(failed_frames_ + 1) + " failed image(s)",
                 result);
   }
-  result->new_keyframes = {StartFragment(&reference, world_from_reference,
-                                         solution.cam2_from_cam1, matches,
-                                         solution, scale)};
-  result->new_keyframes.push_back(last_keyframe_);
+  result->new_keyframes =
+      StartFragment(&reference, world_from_reference, solution.cam2_from_cam1,
+                    matches, solution, scale);
   result->new_fragment = true;
   result->initial_baseline_m = baseline;
   result->num_inliers = num_inliers_;
   return true;
 }
 
-std::shared_ptr<Keyframe> DocTracker::StartFragment(
+std::vector<std::shared_ptr<Keyframe>> DocTracker::StartFragment(
     SlamFrame* reference, const Rigid3d& world_from_reference,
     const Rigid3d& current_from_reference, const FeatureMatches& matches,
     const TwoViewResult& two_view, double scale) {
@@ -142,7 +141,7 @@ std::shared_ptr<Keyframe> DocTracker::StartFragment(
   first->UpdateConnections();
   second->UpdateConnections();
   num_inliers_ = count;
-  return first;
+  return {first, second};
 }
 
 }  // namespace dcslam
