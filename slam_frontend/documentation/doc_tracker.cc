@@ -118,12 +118,11 @@ DocTrackResult DocTracker::Track(SlamFrame frame) {
       std::ostringstream reason;
       reason << "tracking failed in " << failed_frames_
              << " consecutive image(s) (" << result.failure << ")";
+      const bool had_reference = has_init_reference_;
       EndFragment(reason.str(), &result);
-      // The failed frame may still start the next fragment.
-      if (current_.size() > 0) {
-        init_reference_ = current_;
-        has_init_reference_ = true;
-      }
+      // The failed images may still start the next fragment.
+      has_init_reference_ = had_reference;
+      if (current_.size() > 0) ConsiderAsReference(current_);
     }
   }
   return result;
@@ -133,14 +132,18 @@ DocTrackResult DocTracker::Track(SlamFrame frame) {
 // images may already start the next fragment: then the current one ends
 // early instead of losing the images until the limit. The reference is the
 // failed image with the most features (a dimmed image makes a poor one).
-bool DocTracker::RestartFromFailures(DocTrackResult* result) {
-  if (!has_init_reference_ ||
-      init_reference_.size() * 3 < current_.size() * 2) {
-    init_reference_ = current_;
-    has_init_reference_ = true;
-    init_attempts_ = 0;
+bool DocTracker::ConsiderAsReference(const SlamFrame& frame) {
+  if (has_init_reference_ && init_reference_.size() * 3 >= frame.size() * 2) {
     return false;
   }
+  init_reference_ = frame;
+  has_init_reference_ = true;
+  init_attempts_ = 0;
+  return true;
+}
+
+bool DocTracker::RestartFromFailures(DocTrackResult* result) {
+  if (ConsiderAsReference(current_)) return false;
   const std::string tracking_failure = result->failure;
   if (Initialize(result)) return true;
   result->failure = tracking_failure;

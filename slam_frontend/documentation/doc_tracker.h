@@ -137,6 +137,9 @@ class DocTracker {
   // Inlier check, then the local map; sets *failure when false.
   bool FinishTracking(int inliers, std::string* failure);
   bool TrackLocalMap(double radius_factor);
+  // Makes `frame` the initialization reference unless the current one has
+  // at least 2/3 of its features; true if it did.
+  bool ConsiderAsReference(const SlamFrame& frame);
   bool RestartFromFailures(DocTrackResult* result);
   void Remember(const SlamFrame& frame);
   void TrackPending(DocTrackResult* result);
