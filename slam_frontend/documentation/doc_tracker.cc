@@ -128,10 +128,6 @@ DocTrackResult DocTracker::Track(SlamFrame frame) {
   return result;
 }
 
-// While the fragment is failing (fewer than max_failed_frames), the failed
-// images may already start the next fragment: then the current one ends
-// early instead of losing the images until the limit. The reference is the
-// failed image with the most features (a dimmed image makes a poor one).
 bool DocTracker::ConsiderAsReference(const SlamFrame& frame) {
   if (has_init_reference_ && init_reference_.size() * 3 >= frame.size() * 2) {
     return false;
@@ -142,6 +138,10 @@ bool DocTracker::ConsiderAsReference(const SlamFrame& frame) {
   return true;
 }
 
+// While the fragment is failing (fewer than max_failed_frames), the failed
+// images may already start the next fragment: then the current one ends
+// early instead of losing the images until the limit. The reference is the
+// failed image with the most features (a dimmed image makes a poor one).
 bool DocTracker::RestartFromFailures(DocTrackResult* result) {
   if (ConsiderAsReference(current_)) return false;
   const std::string tracking_failure = result->failure;
