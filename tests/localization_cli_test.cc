@@ -75,10 +75,10 @@ TEST(LocalizationCli, WritesWorkspaceOutputs) {
                 .norm(),
             1e-6);
 
-  // A second run refuses to replace the outputs.
+  // A second run refuses to replace the outputs; with --overwrite it
+  // replaces its keyframe images instead of adding to them.
   ASSERT_NE(RunShell(command, &out), 0);
   EXPECT_NE(out.find("--overwrite"), std::string::npos) << out;
-
   if (HasColmap()) {
     ASSERT_EQ(RunShell("colmap model_analyzer --path " + workspace +
                            "/localization/sparse/0",
@@ -89,6 +89,20 @@ TEST(LocalizationCli, WritesWorkspaceOutputs) {
         out.find("Registered images: " + std::to_string(model.images.size())),
         std::string::npos)
         << out;
+  }
+
+  ASSERT_EQ(RunShell(command + " --overwrite 1", &out), 0) << out;
+  {
+    const Json rerun = Json::Parse(
+        ReadTextFile(workspace + "/reports/localization_mapper.json"));
+    Database again(workspace + "/database.db", OpenMode::kReadOnly);
+    size_t cam0_images = 0;
+    for (const DatabaseImage& image : again.ReadAllImages()) {
+      cam0_images += image.name.rfind("cam0/", 0) == 0;
+      EXPECT_TRUE(again.ExistsKeypoints(image.image_id)) << image.name;
+    }
+    EXPECT_EQ(static_cast<int64_t>(cam0_images),
+              rerun.at("num_keyframes").AsInt());
   }
 }
 

@@ -479,6 +479,23 @@ image_t Database::WriteImage(const DatabaseImage& image, bool use_image_id) {
   return static_cast<image_t>(sqlite3_last_insert_rowid(db_));
 }
 
+void Database::DeleteImage(image_t image_id) {
+  const std::string what = "deleting image " + std::to_string(image_id);
+  // Pair rows have no foreign key (pair_id = kMaxNumImages * id1 + id2).
+  for (const char* table : {"matches", "two_view_geometries"}) {
+    auto stmt = Prepare(std::string("DELETE FROM ") + table +
+                            " WHERE pair_id / ?1 = ?2 OR pair_id % ?1 = ?2",
+                        what);
+    stmt.BindInt64(1, static_cast<int64_t>(kMaxNumImages));
+    stmt.BindInt64(2, image_id);
+    stmt.Run();
+  }
+  // keypoints, descriptors and dcslam_* rows cascade (foreign_keys=ON).
+  auto stmt = Prepare("DELETE FROM images WHERE image_id = ?", what);
+  stmt.BindInt64(1, image_id);
+  stmt.Run();
+}
+
 void Database::UpdateImage(const DatabaseImage& image) {
   auto stmt = Prepare(
       "UPDATE images SET name=?, camera_id=?, prior_qw=?, prior_qx=?, "

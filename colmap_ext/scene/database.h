@@ -201,6 +201,10 @@ class Database {
   bool ExistsImage(image_t image_id) const;
   bool ExistsImageWithName(const std::string& name) const;
   size_t NumImages() const;
+  // Deletes the image with everything that refers to it: keypoints,
+  // descriptors, the matches and two-view geometries of its pairs, and its
+  // dcslam_* rows.
+  void DeleteImage(image_t image_id);
 
   // Features. Writing an image's features twice fails (as in COLMAP).
   void WriteKeypoints(image_t image_id, const FeatureKeypointsBlob& keypoints);

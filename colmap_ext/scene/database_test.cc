@@ -221,6 +221,50 @@ TEST(Database, MatchesAreStoredSmallerIdFirst) {
   EXPECT_EQ(db.NumMatchedPairs(), 0u);
 }
 
+TEST(Database, DeleteImageRemovesEverythingReferringToIt) {
+  TempDir dir;
+  Database db(dir.File("db.db"));
+  const camera_t camera_id = db.WriteCamera(MakeCamera(500));
+  std::vector<image_t> ids;
+  for (int i = 0; i < 3; ++i) {
+    ids.push_back(db.WriteImage(MakeImage(std::to_string(i), camera_id)));
+    db.WriteKeypoints(ids[i], RandomKeypoints(10 + i, 4));
+    db.WriteDescriptors(ids[i], RandomDescriptors(10 + i, 32));
+  }
+  TwoViewGeometry geometry;
+  geometry.config = TwoViewGeometry::kCalibrated;
+  geometry.matches = MakeMatches(4);
+  for (const auto& [a, b] : {std::pair{0, 1}, {1, 2}, {0, 2}}) {
+    db.WriteMatches(ids[a], ids[b], MakeMatches(4));
+    db.WriteTwoViewGeometry(ids[b], ids[a], geometry);
+  }
+  DatabaseSensor sensor;
+  sensor.sensor_id = 0;
+  sensor.name = "cam0";
+  sensor.role = kRoleLocalizationLeft;
+  db.WriteSensor(sensor);
+  db.WriteImageTimes({{ids[1], 0, 100}});
+  db.WriteFragments({{ids[1], 3, true}});
+  db.WriteLandmarkTracks({{7, ids[1], 2}, {7, ids[0], 1}});
+
+  db.DeleteImage(ids[1]);
+  EXPECT_FALSE(db.ExistsImage(ids[1]));
+  EXPECT_EQ(db.NumImages(), 2u);
+  EXPECT_FALSE(db.ExistsKeypoints(ids[1]));
+  EXPECT_FALSE(db.ExistsDescriptors(ids[1]));
+  EXPECT_EQ(db.NumKeypoints(), 10u + 12);
+  EXPECT_EQ(db.NumMatchedPairs(), 1u);
+  EXPECT_TRUE(db.ExistsMatches(ids[0], ids[2]));
+  EXPECT_EQ(db.NumVerifiedPairs(), 1u);
+  EXPECT_TRUE(db.ExistsTwoViewGeometry(ids[2], ids[0]));
+  EXPECT_FALSE(db.ReadImageTime(ids[1]).has_value());
+  EXPECT_TRUE(db.ReadAllFragments().empty());
+  ASSERT_EQ(db.ReadAllLandmarkTracks().size(), 1u);
+  EXPECT_EQ(db.ReadAllLandmarkTracks()[0].image_id, ids[0]);
+  db.DeleteImage(12345);  // No-op.
+  EXPECT_EQ(db.NumImages(), 2u);
+}
+
 TEST(Database, TwoViewGeometryRoundTripAndInversion) {
   TempDir dir;
   Database db(dir.File("db.db"));

@@ -79,10 +79,17 @@ Json WriteLocalizationOutputs(const Workspace& workspace,
   database.WriteSensor(SensorRow(1, "cam1", kRoleLocalizationRight, right_id,
                                  dataset.cam1->sensor.body_from_sensor));
 
-  // Keyframes as COLMAP images, named relative to the dataset.
+  // Keyframes as COLMAP images, named relative to the dataset. A rerun
+  // (--overwrite) first drops the earlier run's keyframes with their
+  // features and tracks, so none is left stale.
   std::map<int64_t, size_t> image_index;
+  std::set<std::string> cam0_names;
   for (size_t i = 0; i < dataset.cam0->images.size(); ++i) {
     image_index[dataset.cam0->images[i].timestamp_ns] = i;
+    cam0_names.insert(dataset.cam0->ImageName(i));
+  }
+  for (const DatabaseImage& image : database.ReadAllImages()) {
+    if (cam0_names.count(image.name)) database.DeleteImage(image.image_id);
   }
   std::map<uint64_t, image_t> image_ids;
   std::map<uint64_t, std::string> names;
@@ -101,16 +108,7 @@ Json WriteLocalizationOutputs(const Workspace& workspace,
     row.prior_qvec = Eigen::Vector4d(pose.rotation.w(), pose.rotation.x(),
                                      pose.rotation.y(), pose.rotation.z());
     row.prior_tvec = pose.translation;
-    image_t image_id;
-    if (database.ExistsImageWithName(name)) {
-      row.image_id = database.ReadImageWithName(name).image_id;
-      database.UpdateImage(row);
-      image_id = row.image_id;
-    } else {
-      image_id = database.WriteImage(row);
-    }
-    // A rerun (--overwrite) replaces the keyframe's old features.
-    database.DeleteKeypoints(image_id);
+    const image_t image_id = database.WriteImage(row);
     database.WriteKeypoints(image_id, KeypointsBlob(keyframe->features()));
     image_ids[keyframe->id()] = image_id;
     names[keyframe->id()] = name;
