@@ -127,6 +127,18 @@ struct PointReprojectionFunctor {
   Eigen::Vector3d translation;
 };
 
+// sqrt_information * [phi; rho] of delta's SE3 log (rotation first, as
+// the information matrices are given).
+template <typename T>
+void WeightedSE3Error(const Rigid3<T>& delta, const Matrix6d& sqrt_information,
+                      T* residuals_ptr) {
+  const Vector6<T> log = LogSE3(delta);  // [rho; phi]
+  Vector6<T> error;
+  error << log.template tail<3>(), log.template head<3>();
+  Eigen::Map<Vector6<T>> residuals(residuals_ptr);
+  residuals = sqrt_information.cast<T>() * error;
+}
+
 struct RelativePoseFunctor {
   RelativePoseFunctor(const Rigid3d& b_from_a, const Matrix6d& sqrt_information)
       : a_from_b_measured(b_from_a.Inverse()),
@@ -144,11 +156,7 @@ struct RelativePoseFunctor {
     const Eigen::Quaternion<T> q_m = a_from_b_measured.rotation.cast<T>();
     const Rigid3<T> delta(q_m * q_ba,
                           q_m * t_ba + a_from_b_measured.translation.cast<T>());
-    const Vector6<T> log = LogSE3(delta);  // [rho; phi]
-    Vector6<T> error;
-    error << log.template tail<3>(), log.template head<3>();
-    Eigen::Map<Vector6<T>> residuals(residuals_ptr);
-    residuals = sqrt_information.cast<T>() * error;
+    WeightedSE3Error(delta, sqrt_information, residuals_ptr);
     return true;
   }
   Rigid3d a_from_b_measured;
@@ -168,11 +176,7 @@ struct PosePriorFunctor {
     const Eigen::Quaternion<T> q_p = world_from_prior.rotation.cast<T>();
     const Rigid3<T> delta(q_p * q,
                           q_p * t + world_from_prior.translation.cast<T>());
-    const Vector6<T> log = LogSE3(delta);  // [rho; phi]
-    Vector6<T> error;
-    error << log.template tail<3>(), log.template head<3>();
-    Eigen::Map<Vector6<T>> residuals(residuals_ptr);
-    residuals = sqrt_information.cast<T>() * error;
+    WeightedSE3Error(delta, sqrt_information, residuals_ptr);
     return true;
   }
   Rigid3d world_from_prior;
