@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -154,35 +155,29 @@ bool EstimateFundamental(const std::vector<Eigen::Vector2d>& points1,
   return true;
 }
 
-ModelScore ScoreHomography(const Eigen::Matrix3d& H,
-                           const std::vector<Eigen::Vector2d>& points1,
-                           const std::vector<Eigen::Vector2d>& points2,
-                           double sigma_px, std::vector<char>* inliers,
-                           double give_up_below) {
+namespace {
+
+// ORB-SLAM2's symmetric model score: each view's chi2 (`chi2(i)` returns
+// both) is an inlier below `threshold` and adds kChi2TwoDof - chi2 to the
+// score; a match is an inlier when both views are. Stops early once the
+// score cannot reach give_up_below.
+template <typename Chi2Fn>
+ModelScore ScoreSymmetric(size_t n, double threshold, Chi2Fn&& chi2,
+                          std::vector<char>* inliers, double give_up_below) {
   ModelScore result;
-  if (inliers != nullptr) inliers->assign(points1.size(), 0);
-  const Eigen::FullPivLU<Eigen::Matrix3d> lu(H);
-  if (!lu.isInvertible()) return result;
-  const Eigen::Matrix3d H_inv = lu.inverse();
-  const double inv_sigma2 = 1.0 / (sigma_px * sigma_px);
-  for (size_t i = 0; i < points1.size(); ++i) {
+  if (inliers != nullptr) inliers->assign(n, 0);
+  for (size_t i = 0; i < n; ++i) {
     bool in = true;
-    const double chi2_2 = TransferChi2(H, points1[i], points2[i], inv_sigma2);
-    if (chi2_2 > kChi2TwoDof) {
-      in = false;
-    } else {
-      result.score += kChi2TwoDof - chi2_2;
-    }
-    const double chi2_1 =
-        TransferChi2(H_inv, points2[i], points1[i], inv_sigma2);
-    if (chi2_1 > kChi2TwoDof) {
-      in = false;
-    } else {
-      result.score += kChi2TwoDof - chi2_1;
+    for (const double c : chi2(i)) {
+      if (c > threshold) {
+        in = false;
+      } else {
+        result.score += kChi2TwoDof - c;
+      }
     }
     if (in) ++result.num_inliers;
     if (inliers != nullptr) (*inliers)[i] = in ? 1 : 0;
-    if (GivesUp(result.score, points1.size() - i - 1, give_up_below)) {
+    if (GivesUp(result.score, n - i - 1, give_up_below)) {
       result.complete = false;
       break;
     }
@@ -190,40 +185,47 @@ ModelScore ScoreHomography(const Eigen::Matrix3d& H,
   return result;
 }
 
+}  // namespace
+
+ModelScore ScoreHomography(const Eigen::Matrix3d& H,
+                           const std::vector<Eigen::Vector2d>& points1,
+                           const std::vector<Eigen::Vector2d>& points2,
+                           double sigma_px, std::vector<char>* inliers,
+                           double give_up_below) {
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(H);
+  if (!lu.isInvertible()) {
+    if (inliers != nullptr) inliers->assign(points1.size(), 0);
+    return ModelScore();
+  }
+  const Eigen::Matrix3d H_inv = lu.inverse();
+  const double inv_sigma2 = 1.0 / (sigma_px * sigma_px);
+  // Transfer errors into view 2 and back into view 1.
+  return ScoreSymmetric(
+      points1.size(), kChi2TwoDof,
+      [&](size_t i) {
+        return std::array<double, 2>{
+            TransferChi2(H, points1[i], points2[i], inv_sigma2),
+            TransferChi2(H_inv, points2[i], points1[i], inv_sigma2)};
+      },
+      inliers, give_up_below);
+}
+
 ModelScore ScoreFundamental(const Eigen::Matrix3d& F,
                             const std::vector<Eigen::Vector2d>& points1,
                             const std::vector<Eigen::Vector2d>& points2,
                             double sigma_px, std::vector<char>* inliers,
                             double give_up_below) {
-  ModelScore result;
-  if (inliers != nullptr) inliers->assign(points1.size(), 0);
   const double inv_sigma2 = 1.0 / (sigma_px * sigma_px);
   const Eigen::Matrix3d Ft = F.transpose();
-  for (size_t i = 0; i < points1.size(); ++i) {
-    bool in = true;
-    // Distance of x2 to the epipolar line F x1, and of x1 to F^T x2.
-    const double chi2_2 =
-        LineChi2(F * points1[i].homogeneous(), points2[i], inv_sigma2);
-    if (chi2_2 > kChi2OneDof) {
-      in = false;
-    } else {
-      result.score += kChi2TwoDof - chi2_2;
-    }
-    const double chi2_1 =
-        LineChi2(Ft * points2[i].homogeneous(), points1[i], inv_sigma2);
-    if (chi2_1 > kChi2OneDof) {
-      in = false;
-    } else {
-      result.score += kChi2TwoDof - chi2_1;
-    }
-    if (in) ++result.num_inliers;
-    if (inliers != nullptr) (*inliers)[i] = in ? 1 : 0;
-    if (GivesUp(result.score, points1.size() - i - 1, give_up_below)) {
-      result.complete = false;
-      break;
-    }
-  }
-  return result;
+  // Distance of x2 to the epipolar line F x1, and of x1 to F^T x2.
+  return ScoreSymmetric(
+      points1.size(), kChi2OneDof,
+      [&](size_t i) {
+        return std::array<double, 2>{
+            LineChi2(F * points1[i].homogeneous(), points2[i], inv_sigma2),
+            LineChi2(Ft * points2[i].homogeneous(), points1[i], inv_sigma2)};
+      },
+      inliers, give_up_below);
 }
 
 std::vector<Rigid3d> DecomposeHomography(
