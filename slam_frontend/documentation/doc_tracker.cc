@@ -226,14 +226,7 @@ void DocTracker::EndFragment(const std::string& reason,
 
 std::shared_ptr<Keyframe> DocTracker::AddKeyframe(const SlamFrame& frame,
                                                   bool newest) {
-  FrameFeatures* features = frame.features.get();
-  if (!features->has_bow) {
-    // As the stereo tracker does: direct index a few levels above leaves.
-    const int levels_up = std::max(1, vocabulary_->depth() - 2);
-    vocabulary_->Transform(features->descriptors, &features->bow,
-                           &features->feature_vector, levels_up);
-    features->has_bow = true;
-  }
+  ComputeBow(*vocabulary_, frame.features.get());
   std::shared_ptr<Keyframe> keyframe =
       map_->AddKeyframe(frame, submap_of_[fragment_]);
   sink_->InsertKeyframe(keyframe);

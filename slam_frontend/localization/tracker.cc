@@ -116,14 +116,6 @@ TrackingResult Tracker::Track(SlamFrame frame) {
   return result;
 }
 
-void Tracker::ComputeBow(FrameFeatures* features) const {
-  if (features->has_bow) return;
-  const int levels_up = std::max(1, vocabulary_->depth() - 2);
-  vocabulary_->Transform(features->descriptors, &features->bow,
-                         &features->feature_vector, levels_up);
-  features->has_bow = true;
-}
-
 bool Tracker::InitializeSubMap(SlamFrame* frame, bool first) {
   const FrameFeatures& features = *frame->features;
   int num_stereo = 0;
@@ -157,7 +149,7 @@ bool Tracker::InitializeSubMap(SlamFrame* frame, bool first) {
     if (!registered) has_velocity_ = false;
   }
   frame->has_pose = true;
-  ComputeBow(frame->features.get());
+  ComputeBow(*vocabulary_, frame->features.get());
   frame->ResetMatches();
   std::shared_ptr<Keyframe> keyframe = map_->AddKeyframe(*frame, submap_id_);
   map_->submap(submap_id_).first_keyframe_id = keyframe->id();
@@ -261,7 +253,7 @@ bool Tracker::NeedNewKeyframe() {
 }
 
 void Tracker::CreateKeyframe() {
-  ComputeBow(current_.features.get());
+  ComputeBow(*vocabulary_, current_.features.get());
   std::shared_ptr<Keyframe> keyframe = map_->AddKeyframe(current_, submap_id_);
   CreateStereoLandmarks(keyframe.get(), options_.min_close_points);
   reference_keyframe_ = keyframe;

@@ -114,7 +114,6 @@ class Tracker {
   bool NeedNewKeyframe();
   void CreateKeyframe();
   void CreateStereoLandmarks(Keyframe* keyframe, int min_points);
-  void ComputeBow(FrameFeatures* features) const;
   void OnLost();
 
   TrackerOptions options_;

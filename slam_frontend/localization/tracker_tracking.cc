@@ -62,7 +62,7 @@ bool Tracker::TrackWithMotionModel() {
 
 bool Tracker::TrackReferenceKeyframe() {
   if (!last_.has_pose) return false;
-  ComputeBow(current_.features.get());
+  ComputeBow(*vocabulary_, current_.features.get());
   current_.ResetMatches();
   const int matches = matcher_.SearchByBow(
       *reference_keyframe_, options_.reference_nn_ratio, &current_);

@@ -25,6 +25,14 @@ std::shared_ptr<FrameFeatures> MakeFrameFeatures(
   return features;
 }
 
+void ComputeBow(const Vocabulary& vocabulary, FrameFeatures* features) {
+  if (features->has_bow) return;
+  const int levels_up = std::max(1, vocabulary.depth() - 2);
+  vocabulary.Transform(features->descriptors, &features->bow,
+                       &features->feature_vector, levels_up);
+  features->has_bow = true;
+}
+
 Observation FeatureObservation(const SlamCamera& camera,
                                const FrameFeatures& features, size_t i) {
   Observation obs;

@@ -42,6 +42,10 @@ struct FrameFeatures {
   }
 };
 
+// Fills features->bow and feature_vector once (no-op if has_bow), with the
+// direct index a few levels above the leaves, as the matcher expects.
+void ComputeBow(const Vocabulary& vocabulary, FrameFeatures* features);
+
 // The measurement of feature i for the optimizers (undistorted pixel,
 // right-image u or -1, information of its pyramid level).
 Observation FeatureObservation(const SlamCamera& camera,
