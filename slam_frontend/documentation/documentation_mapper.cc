@@ -335,7 +335,9 @@ DocumentationRun RunDocumentationMapper(
   options.Check();
   DocumentationMapperRun run(images, camera, trajectory, cam0_from_cam2,
                              time_offset_ns, vocabulary, options);
-  return run.Run();
+  DocumentationRun result = run.Run();
+  result.time_offset_ns = time_offset_ns;
+  return result;
 }
 
 }  // namespace dcslam

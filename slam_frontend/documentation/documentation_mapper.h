@@ -91,6 +91,9 @@ struct DocumentationRun {
   std::shared_ptr<const SlamCamera> camera;
   std::vector<DocImageRecord> images;
   std::vector<FragmentRecord> fragments;
+  // The clock-offset prior the run used (documentation time + offset =
+  // localization time); stored in cam2's dcslam_sensors row.
+  int64_t time_offset_ns = 0;
   std::vector<std::string> warnings;
   Json report;
 };

@@ -158,14 +158,14 @@ TwoViewGeometry PairGeometry(const Keyframe& keyframe1,
 // ---------------------------------------------------------------------------
 // Database steps.
 
-camera_t WriteCameraAndSensor(Database* database, const SensorConfig& sensor) {
+camera_t WriteCameraAndSensor(Database* database, const SensorConfig& sensor,
+                              int64_t time_offset_ns) {
   const camera_t camera_id =
       FindOrWriteCamera(database, sensor.ToColmapCamera(1));
   DatabaseSensor row =
       SensorRow(kDocumentationSensorId, "cam2", kRoleDocumentation, camera_id,
                 sensor.body_from_sensor);
-  row.time_offset_ns =
-      std::llround(sensor.time_offset_prior_s.value_or(0.0) * 1e9);
+  row.time_offset_ns = time_offset_ns;
   database->WriteSensor(row);
   return camera_id;
 }
@@ -447,7 +447,8 @@ Json WriteDocumentationOutputs(const Workspace& workspace,
   Database database(workspace.DatabasePath());
   DatabaseTransaction transaction(&database);
   Camera camera = dataset.cam2->sensor.ToColmapCamera(1);
-  camera.camera_id = WriteCameraAndSensor(&database, dataset.cam2->sensor);
+  camera.camera_id =
+      WriteCameraAndSensor(&database, dataset.cam2->sensor, run.time_offset_ns);
   // Documentation images of earlier runs and of this one.
   std::set<image_t> documentation_ids =
       ImagesOfSensor(database, kDocumentationSensorId);

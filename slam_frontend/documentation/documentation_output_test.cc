@@ -79,7 +79,7 @@ TEST(DocumentationOutput, WritesEveryImageWithFeaturesCameraAndSensor) {
   const DatabaseSensor sensor = *database.ReadSensorWithName("cam2");
   EXPECT_EQ(sensor.sensor_id, 2u);
   EXPECT_EQ(sensor.role, kRoleDocumentation);
-  EXPECT_EQ(sensor.time_offset_ns, 20000000);
+  EXPECT_EQ(sensor.time_offset_ns, scene.run.time_offset_ns);
   Camera camera = database.ReadCamera(sensor.camera_id);
   EXPECT_EQ(camera.params, scene.camera.params);
   EXPECT_EQ(camera.model_id, CameraModelId::kOpenCV);

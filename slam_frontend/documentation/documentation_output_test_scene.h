@@ -225,6 +225,8 @@ inline Scene MakeScene(const std::string& root, bool image_files) {
   scene.run.map = std::make_unique<Map>();
   scene.run.camera = MakeDocumentationCamera(scene.camera, DocFeatureOptions());
   scene.run.report = Json::Object();
+  // An overridden prior (--Documentation.time_offset_s), not sensor.yaml's.
+  scene.run.time_offset_ns = 30000000;
   AddFragment(0, 0, 6, 0.0, &scene, &rng);
   scene.run.images.push_back(UntrackedRecord(kUntrackedIndex, true, &rng));
   scene.run.images.push_back(UntrackedRecord(kUnreadableIndex, false, &rng));
