@@ -2,7 +2,7 @@
 dcslam_add_library(NAME dcslam_documentation
   SRCS doc_frame_builder.cc trajectory_prior.cc doc_init_matching.cc
        doc_tracker.cc doc_tracker_init.cc documentation_mapper.cc
-       documentation_output.cc
+       documentation_output.cc documentation_stage.cc
   DEPS dcslam_localization dcslam_solvers dcslam_database
        dcslam_reconstruction dcslam_workspace dcslam_dataset dcslam_slam_map dcslam_geometry dcslam_features dcslam_util ${OpenCV_LIBS})
 

@@ -2,13 +2,30 @@
 // its report. The command table lives in dcslam.cc.
 #pragma once
 
+#include <string>
+
 namespace dcslam {
 
+class Json;
 class OptionManager;
+struct DocumentationStageOptions;
+struct LocalizationStageOptions;
 struct OrbExtractorOptions;
 
-// Option groups shared by several commands.
-void AddExtractionOptions(OptionManager* options, OrbExtractorOptions* orb);
+// Option groups shared by several commands. dual_mapper runs both SLAM
+// stages, so the documentation stage's mapping and extraction options take
+// their own section there.
+void AddExtractionOptions(OptionManager* options, OrbExtractorOptions* orb,
+                          const std::string& section);
+void AddLocalizationOptions(OptionManager* options,
+                            LocalizationStageOptions* stage);
+void AddDocumentationOptions(OptionManager* options,
+                             DocumentationStageOptions* stage,
+                             const std::string& mapping_section,
+                             const std::string& extraction_section);
+void AddTimeOffsetOption(OptionManager* options, std::string* time_offset_s);
+void PrintLocalizationSummary(const Json& report);
+void PrintDocumentationSummary(const Json& report);
 
 int RunDatabaseCreator(int argc, char** argv);
 int RunDatasetValidator(int argc, char** argv);

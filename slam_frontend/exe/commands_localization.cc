@@ -6,19 +6,18 @@
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/option_manager.h"
 #include "exporters/workspace/workspace.h"
-#include "importers/dataset/dataset.h"
 #include "importers/dataset/dataset_files.h"
 #include "slam_frontend/exe/commands.h"
-#include "slam_frontend/localization/localization_input.h"
-#include "slam_frontend/localization/localization_mapper.h"
-#include "slam_frontend/localization/localization_output.h"
+#include "slam_frontend/localization/localization_stage.h"
 #include "slam_frontend/localization/vocabulary_training.h"
 
 namespace dcslam {
-namespace {
 
 void AddLocalizationOptions(OptionManager* options,
-                            LocalizationMapperOptions* o) {
+                            LocalizationStageOptions* stage) {
+  options->AddDefaultOption("Localization.max_stereo_time_difference_ms",
+                            &stage->max_stereo_time_difference_ms);
+  LocalizationMapperOptions* o = &stage->mapper;
   options->AddDefaultOption("Localization.num_features", &o->num_features,
                             "0 = by image size (1000 at 640x360 .. 2000)");
   options->AddDefaultOption("Localization.motion_model_radius_px",
@@ -33,7 +32,7 @@ void AddLocalizationOptions(OptionManager* options,
                             &o->close_depth_baselines);
   options->AddDefaultOption("Localization.deterministic", &o->deterministic,
                             "single thread, identical results run to run");
-  AddExtractionOptions(options, &o->extractor);
+  AddExtractionOptions(options, &o->extractor, "Extraction");
   StereoMatcherOptions& s = o->stereo;
   options->AddDefaultOption("Stereo.max_descriptor_distance",
                             &s.max_descriptor_distance);
@@ -61,24 +60,31 @@ void AddLocalizationOptions(OptionManager* options,
                             &m.redundant_fraction);
 }
 
-}  // namespace
+void PrintLocalizationSummary(const Json& report) {
+  std::cout << "tracked " << report.at("num_tracked").AsInt() << " of "
+            << report.at("num_frames").AsInt() << " frames, "
+            << report.at("num_keyframes").AsInt() << " keyframes, "
+            << report.at("num_submaps").AsInt()
+            << " sub-maps, real-time factor "
+            << report.at("real_time_factor").AsDouble() << "\n";
+}
 
-void AddExtractionOptions(OptionManager* options, OrbExtractorOptions* orb) {
-  options->AddDefaultOption("Extraction.scale_factor", &orb->scale_factor);
-  options->AddDefaultOption("Extraction.num_levels", &orb->num_levels);
-  options->AddDefaultOption("Extraction.initial_fast_threshold",
+void AddExtractionOptions(OptionManager* options, OrbExtractorOptions* orb,
+                          const std::string& section) {
+  options->AddDefaultOption(section + ".scale_factor", &orb->scale_factor);
+  options->AddDefaultOption(section + ".num_levels", &orb->num_levels);
+  options->AddDefaultOption(section + ".initial_fast_threshold",
                             &orb->initial_fast_threshold);
-  options->AddDefaultOption("Extraction.min_fast_threshold",
+  options->AddDefaultOption(section + ".min_fast_threshold",
                             &orb->min_fast_threshold);
-  options->AddDefaultOption("Extraction.cell_size_px", &orb->cell_size_px);
+  options->AddDefaultOption(section + ".cell_size_px", &orb->cell_size_px);
 }
 
 int RunLocalizationMapperCommand(int argc, char** argv) {
   std::string dataset_path, workspace_path;
-  std::string vocabulary_path = DefaultVocabularyPath();
   bool overwrite = false;
-  double max_stereo_difference_ms = 1.0;
-  LocalizationMapperOptions mapper;
+  LocalizationStageOptions stage;
+  stage.vocabulary_path = DefaultVocabularyPath();
   OptionManager options(
       "localization_mapper",
       "Stereo SLAM on the localization camera (cam0/cam1 of DATASET): writes "
@@ -87,52 +93,15 @@ int RunLocalizationMapperCommand(int argc, char** argv) {
       "reports/localization_mapper.json.");
   options.AddRequiredOption("dataset_path", &dataset_path);
   options.AddRequiredOption("workspace_path", &workspace_path);
-  options.AddDefaultOption("vocabulary_path", &vocabulary_path);
+  options.AddDefaultOption("vocabulary_path", &stage.vocabulary_path);
   options.AddDefaultOption("overwrite", &overwrite);
-  options.AddDefaultOption("Localization.max_stereo_time_difference_ms",
-                           &max_stereo_difference_ms);
-  AddLocalizationOptions(&options, &mapper);
+  AddLocalizationOptions(&options, &stage);
   if (!options.Parse(argc, argv)) return EXIT_SUCCESS;
-  mapper.Check();
-  DCSLAM_CHECK(max_stereo_difference_ms >= 0,
-               "--Localization.max_stereo_time_difference_ms must be >= 0");
-
+  stage.Check();
   const Workspace workspace(workspace_path, overwrite);
-  workspace.CheckOutsideDataset(dataset_path);
-  workspace.ClaimOutputs("localization_mapper", LocalizationOutputs());
-  DatasetOptions dataset_options;
-  dataset_options.require_stereo = true;
-  const Dataset dataset = LoadDataset(dataset_path, dataset_options);
-  std::vector<std::string> warnings = dataset.warnings;
-  const std::vector<StereoImagePair> pairs = PairStereoImages(
-      dataset, static_cast<int64_t>(max_stereo_difference_ms * 1e6), &warnings);
-  const Camera left = dataset.cam0->sensor.ToColmapCamera(1);
-  ResolveForCamera(static_cast<int>(left.width), static_cast<int>(left.height),
-                   LocalizationFrameRate(dataset), &mapper);
-  const auto camera =
-      MakeSlamCamera(left, LeftFromRight(dataset), mapper.extractor,
-                     mapper.close_depth_baselines);
-  DCSLAM_LOG(INFO) << "loading vocabulary " << vocabulary_path;
-  const Vocabulary vocabulary = Vocabulary::Load(vocabulary_path);
-
-  LocalizationRun run =
-      RunLocalizationMapper(pairs, camera, vocabulary, mapper);
-  run.warnings.insert(run.warnings.begin(), warnings.begin(), warnings.end());
-  for (size_t i = 0; i < run.warnings.size() && i < 20; ++i) {
-    DCSLAM_LOG(WARNING) << run.warnings[i];
-  }
-  Json report = WriteLocalizationOutputs(workspace, dataset, run);
-  report["vocabulary"] = vocabulary.Summary();
-  report["vocabulary_path"] = vocabulary_path;
-  Json warnings_json = Json::Array();
-  for (const std::string& w : run.warnings) warnings_json.push_back(w);
-  report["warnings"] = warnings_json;
+  const Json report = RunLocalizationStage(workspace, dataset_path, stage);
   workspace.WriteReport("localization_mapper", report, &options);
-  std::cout << "tracked " << report["num_tracked"].AsInt() << " of "
-            << report["num_frames"].AsInt() << " frames, "
-            << report["num_keyframes"].AsInt() << " keyframes, "
-            << report["num_submaps"].AsInt() << " sub-maps, real-time factor "
-            << report["real_time_factor"].AsDouble() << "\n";
+  PrintLocalizationSummary(report);
   return EXIT_SUCCESS;
 }
 
@@ -161,7 +130,7 @@ int RunVocabularyBuilder(int argc, char** argv) {
   options.AddDefaultOption("Vocabulary.num_threads", &training.num_threads);
   options.AddDefaultOption("Extraction.num_features",
                            &training.extractor.max_num_features);
-  AddExtractionOptions(&options, &training.extractor);
+  AddExtractionOptions(&options, &training.extractor, "Extraction");
   if (!options.Parse(argc, argv)) return EXIT_SUCCESS;
   DCSLAM_CHECK(seed >= 0, "--Vocabulary.random_seed must be >= 0");
   training.vocabulary.random_seed = static_cast<uint64_t>(seed);

@@ -4,7 +4,7 @@ dcslam_add_library(NAME dcslam_localization
   SRCS stage_timer.cc frame_builder.cc tracker.cc tracker_tracking.cc
        local_mapper.cc local_mapper_steps.cc local_mapper_ba.cc
        local_map_tracking.cc group_bundle_adjustment.cc localization_mapper.cc localization_run.cc localization_input.cc
-       localization_output.cc slam_database_rows.cc vocabulary_training.cc
+       localization_output.cc localization_stage.cc slam_database_rows.cc vocabulary_training.cc
        loop_closer.cc loop_correction.cc loop_optimization.cc
   DEPS dcslam_slam_map dcslam_matching dcslam_optimization dcslam_features
        dcslam_bow dcslam_dataset dcslam_database dcslam_reconstruction
