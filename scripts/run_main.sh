@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
-# The README's main job on the embedded default. The full dual-camera
-# pipeline is being built stage by stage (see docs/status.md); this runs the
-# furthest stages that work today, end to end:
+# The README's main job on the embedded default. The pipeline is built stage
+# by stage (see docs/status.md); this runs every stage that works today, end
+# to end:
 #   1. dcslam simulates a tiny dual-camera lawn survey (stereo localization +
 #      downward documentation camera, AprilTag GCPs, exact ground truth),
 #   2. dcslam validates it as a dataset,
-#   3. the localization SLAM maps the stereo camera (dcslam
-#      localization_mapper) and its trajectory is scored against the truth,
-#   3b. the documentation SLAM maps the downward camera guided by that
-#      trajectory into fragment models (dcslam documentation_mapper), each
-#      scored against the truth,
+#   3. dcslam dual_mapper maps it: the localization SLAM (its trajectory is
+#      scored against the truth), the documentation SLAM into fragments, then
+#      fragment alignment, linking and the dual-camera bundle adjustment into
+#      one model, sparse/0, scored against the truth together with the
+#      estimated clock offset and extrinsic,
 #   4. stock COLMAP (CPU SIFT, sequential matching, mapper) reconstructs the
 #      documentation images and is scored against the truth,
 #   5. COLMAP interop: a synthetic survey written by dcslam as a COLMAP
@@ -31,34 +31,18 @@ fi
 # 2.
 "$DCSLAM" dataset_validator --dataset_path "$DATASET" --workspace_path "$WS"
 # 3. The main job is repeatable: it replaces its own earlier outputs.
-"$DCSLAM" localization_mapper --dataset_path "$DATASET" --workspace_path "$WS" \
+"$DCSLAM" dual_mapper --dataset_path "$DATASET" --workspace_path "$WS" \
   --overwrite 1
 "$DCSLAM" trajectory_evaluator \
   --estimate_path "$WS/localization/trajectory.txt" \
   --reference_path "$DATASET/groundtruth/cam0.txt" \
   --output_path "$WS/reports/localization_accuracy.json" > /dev/null
 python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print("localization ATE RMSE %.1f mm over %.2f m (%.3f%% of path)" % (1e3*r["ate_translation_m"]["rmse"], r["path_length_m"], r["ate_rmse_percent_of_path"]))' "$WS/reports/localization_accuracy.json"
-# 3b.
-"$DCSLAM" documentation_mapper --dataset_path "$DATASET" --workspace_path "$WS" \
-  --overwrite 1
-for fragment in "$WS"/fragments/*/; do
-  k="$(basename "$fragment")"
-  "$DCSLAM" model_comparer --input_path "$fragment" \
-    --reference_path "$DATASET/groundtruth/sparse_cam2" \
-    --output_path "$WS/reports/documentation_fragment_${k}_accuracy.json" > /dev/null
-done
-python3 - "$WS" <<'PY'
-import glob, json, sys
-ws = sys.argv[1]
-r = json.load(open(ws + "/reports/documentation_mapper.json"))
-print("documentation: %d of %d images in %d fragment(s), %.2f s per image" % (
-    r["num_tracked"], r["num_images"], r["num_fragments"], r["time_per_image_s"]))
-for path in sorted(glob.glob(ws + "/reports/documentation_fragment_*_accuracy.json")):
-    a = json.load(open(path))
-    print("  %s: %d images, camera RMSE %.1f mm of %.2f m extent, scale %.4f" % (
-        path.split("/")[-1], a["num_common_images"], 1e3 * a["position_rmse_m"],
-        a["reference_extent_m"], a["scale"]))
-PY
+"$DCSLAM" model_comparer --input_path "$WS/sparse/0" \
+  --reference_path "$DATASET/groundtruth/sparse_cam2" \
+  --Comparison.estimate_scale 0 \
+  --output_path "$WS/reports/unified_accuracy.json" > /dev/null
+python3 scripts/unified_summary.py "$WS" "$DATASET"
 # 4.
 python3 benchmarks/simulator/sfm_on_surveys.py --dataset_path "$DATASET" \
   --output_path "$WS/colmap_sfm" --matcher sequential --dcslam "$DCSLAM"
@@ -80,9 +64,10 @@ colmap mapper --database_path "$SYN/database.db" --image_path "$SYN/images" \
 echo "Main job done."
 echo "  survey:        $DATASET (report: $DATASET/reports/simulate_survey.json)"
 echo "  localization:  $WS/localization/trajectory.txt (report: $WS/reports/localization_mapper.json, accuracy: $WS/reports/localization_accuracy.json)"
-echo "  documentation: $WS/fragments/ (report: $WS/reports/documentation_mapper.json, accuracy: $WS/reports/documentation_fragment_*_accuracy.json)"
+echo "  documentation: $WS/fragments/ (report: $WS/reports/documentation_mapper.json)"
+echo "  unified model: $WS/sparse/0 (report: $WS/reports/dual_mapper.json, accuracy: $WS/reports/unified_accuracy.json)"
 echo "  COLMAP on it:  $WS/colmap_sfm/summary.json"
 echo "  interop check: $SYN/reports/model_comparer.json"
 echo "Open the localization keyframes with: colmap gui --database_path $WS/database.db --image_path $DATASET --import_path $WS/localization/sparse/0"
-echo "Open a documentation fragment with: colmap gui --database_path $WS/database.db --image_path $DATASET --import_path $WS/fragments/0"
+echo "Open the unified documentation model with: colmap gui --database_path $WS/database.db --image_path $DATASET --import_path $WS/sparse/0"
 echo "Open COLMAP's model with: colmap gui --database_path $WS/colmap_sfm/lawn_seed1/colmap/database.db --image_path $DATASET --import_path $WS/colmap_sfm/lawn_seed1/colmap/sparse/0"

@@ -53,3 +53,20 @@ dcslam_add_test(NAME documentation_mapper_test
                 LABELS integration TIMEOUT 900 FIXTURES_REQUIRED tiny_mapping
                 ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY}
                             DCSLAM_TINY_WORKSPACE=${DCSLAM_TINY_WORKSPACE})
+
+# The whole pipeline (dual_mapper) on the tiny survey into its own workspace,
+# started from a clock-offset prior 0.3 s off the truth (0.3 s): CTest fixture
+# "tiny_dual".
+set(DCSLAM_TINY_DUAL_WORKSPACE ${CMAKE_BINARY_DIR}/fixtures/tiny_lawn_dual)
+add_test(NAME fixture_tiny_dual
+         COMMAND sh -c "rm -rf '${DCSLAM_TINY_DUAL_WORKSPACE}' && '$<TARGET_FILE:dcslam>' dual_mapper --dataset_path '${DCSLAM_TINY_SURVEY}' --workspace_path '${DCSLAM_TINY_DUAL_WORKSPACE}' --Localization.deterministic 1 --Documentation.time_offset_s 0.6")
+set_tests_properties(fixture_tiny_dual PROPERTIES
+                     FIXTURES_SETUP tiny_dual FIXTURES_REQUIRED tiny_survey
+                     TIMEOUT 900 LABELS integration)
+dcslam_add_test(NAME dual_mapper_test SRCS dual_mapper_test.cc
+                DEPS dcslam_dataset dcslam_reconstruction dcslam_geometry
+                     dcslam_util yaml-cpp
+                LABELS integration TIMEOUT 600 FIXTURES_REQUIRED tiny_dual
+                ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY}
+                            DCSLAM_TINY_DUAL_WORKSPACE=${DCSLAM_TINY_DUAL_WORKSPACE}
+                            DCSLAM_BINARY=$<TARGET_FILE:dcslam>)

@@ -1,0 +1,238 @@
+#!/usr/bin/env python3
+"""The unified map on simulated surveys: one model, accuracy, clock, extrinsic.
+
+For each scene and seed this renders a survey with `dcslam simulate_survey`
+(reused if already there; the documentation camera at the preset's rate and
+size, the localization camera at --loc_config to keep rendering short) and
+runs `dcslam dual_mapper` end to end into a fresh workspace, once per
+configuration:
+
+  off   the paper's optimization (trajectory held)
+  on    with --DualBundleAdjuster.refine_trajectory 1 (beyond the paper)
+
+With --offset_errors_s E1,... each configuration also runs with the
+clock-offset prior of cam2/sensor.yaml shifted by each error.
+
+Scores, against the simulator's truth:
+  - the share of documentation images in the one model (sparse/0);
+  - documentation camera position RMSE after an SE3 alignment (no scale) by
+    `dcslam model_comparer`, and its rotation error;
+  - |estimated - true| clock offset (groundtruth/truth.yaml time_offset_s);
+  - the extrinsic T_dl error (translation, rotation) against T_BS_cam2.
+With --colmap, stock COLMAP (CPU SIFT, exhaustive matching, mapper; see
+benchmarks/simulator/sfm_on_surveys.py) runs on the same documentation
+images once per survey, and the table gives its wall time over dual_mapper's.
+
+Example (from the repository root, after scripts/build.sh):
+  benchmarks/unified/dual_mapper_benchmark.py --output_path /tmp/dual \
+      --scenes lawn,marsh --seeds 1,2,3 --colmap
+"""
+import argparse
+import json
+import math
+import os
+import shlex
+import shutil
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "simulator"))
+from benchmark_util import find_dcslam, run  # noqa: E402
+
+CONFIGS = {
+    "off": [],
+    "on": ["--DualBundleAdjuster.refine_trajectory", "1"],
+}
+
+
+def simulate(args, dcslam, scene, seed, dataset, log):
+    if os.path.exists(os.path.join(dataset, "groundtruth", "truth.yaml")):
+        return
+    width, rest = args.loc_config.split("x")
+    height, fps = rest.split("@")
+    run([dcslam, "simulate_survey", "--output_path", dataset, "--preset",
+         args.preset, "--scene", scene, "--seed", str(seed), "--overwrite", "1",
+         "--Rig.loc_width", width, "--Rig.loc_height", height,
+         "--Rig.loc_rate_hz", fps] + args.simulator_args, log)
+
+
+def read_truth(dataset):
+    """time_offset_s and the T_BS_cam2 rows of groundtruth/truth.yaml."""
+    path = os.path.join(dataset, "groundtruth", "truth.yaml")
+    with open(path) as f:
+        text = f.read()
+    offset = None
+    for line in text.splitlines():
+        if line.startswith("time_offset_s:"):
+            offset = float(line.split(":")[1])
+    block = text[text.index("T_BS_cam2:"):]
+    data = block[block.index("[") + 1:block.index("]")]
+    values = [float(v) for v in data.replace("\n", " ").split(",")]
+    matrix = [values[4 * r:4 * r + 4] for r in range(4)]
+    return offset, matrix
+
+
+def offset_prior(dataset):
+    with open(os.path.join(dataset, "cam2", "sensor.yaml")) as f:
+        for line in f:
+            if line.startswith("time_offset_prior_s:"):
+                return float(line.split(":")[1].split("#")[0])
+    sys.exit("ERROR: %s/cam2/sensor.yaml has no time_offset_prior_s" %
+             dataset)
+
+
+def matrix_from_report(node):
+    d = node["data"]
+    return [d[4 * r:4 * r + 4] for r in range(4)]
+
+
+def extrinsic_error(truth, estimate):
+    """Translation (m) and rotation (deg) of truth^-1 * estimate."""
+    dt = math.sqrt(sum((truth[r][3] - estimate[r][3]) ** 2 for r in range(3)))
+    # trace(R_t^T R_e)
+    trace = sum(truth[k][r] * estimate[k][r] for r in range(3) for k in range(3))
+    angle = math.degrees(math.acos(max(-1.0, min(1.0, (trace - 1) / 2))))
+    return dt, angle
+
+
+def score_model(dcslam, dataset, workspace, log):
+    output = os.path.join(workspace, "reports", "sparse0_vs_truth.json")
+    run([dcslam, "model_comparer", "--input_path",
+         os.path.join(workspace, "sparse", "0"), "--reference_path",
+         os.path.join(dataset, "groundtruth", "sparse_cam2"),
+         "--Comparison.estimate_scale", "0", "--output_path", output], log)
+    with open(output) as f:
+        return json.load(f)
+
+
+def run_config(args, dcslam, dataset, workspace, extra, log):
+    if os.path.exists(workspace):
+        shutil.rmtree(workspace)
+    start = time.monotonic()
+    run([dcslam, "dual_mapper", "--dataset_path", dataset, "--workspace_path",
+         workspace] + extra + args.mapper_args, log)
+    wall = time.monotonic() - start
+    with open(os.path.join(workspace, "reports", "dual_mapper.json")) as f:
+        report = json.load(f)
+    return wall, report, score_model(dcslam, dataset, workspace, log)
+
+
+def colmap_time(args, dataset, work, log):
+    from sfm_on_surveys import colmap_sfm  # noqa: E402
+    colmap_args = argparse.Namespace(matcher="exhaustive",
+                                     max_num_features=args.colmap_features,
+                                     min_model_size=10)
+    start = time.monotonic()
+    colmap_sfm(colmap_args, dataset, work, log)
+    return time.monotonic() - start
+
+
+def summarize(tag, config, wall, report, score, truth_offset, truth_tbs,
+              colmap_s):
+    dt, dr = extrinsic_error(truth_tbs, matrix_from_report(report["T_BS_cam2"]))
+    return {
+        "run": tag, "config": config,
+        "num_images": report["num_images"],
+        "num_registered": report["num_registered"],
+        "num_models": report["num_models"],
+        "registered_fraction": report["num_registered"] / report["num_images"],
+        "position_rmse_m": score["position_rmse_m"],
+        "position_max_m": score["position_max_m"],
+        "rotation_median_deg": score["rotation_median_deg"],
+        "time_offset_prior_error_s": report["time_offset_prior_s"] - truth_offset,
+        "time_offset_error_s": report["time_offset_s"] - truth_offset,
+        "extrinsic_error_m": dt, "extrinsic_error_deg": dr,
+        "wall_s": wall, "colmap_s": colmap_s,
+    }
+
+
+def print_table(results):
+    print("| run | config | in one model | RMSE mm | max mm | prior off ms | "
+          "offset err ms | T_dl err mm / deg | wall s | COLMAP s | ratio |")
+    print("|" + "---|" * 11)
+    for r in results:
+        colmap = r["colmap_s"]
+        print("| %s | %s | %d/%d (%.1f%%) | %.2f | %.2f | %.0f | %.2f | "
+              "%.2f / %.3f | %.0f | %s | %s |" % (
+                  r["run"], r["config"], r["num_registered"], r["num_images"],
+                  100 * r["registered_fraction"], 1e3 * r["position_rmse_m"],
+                  1e3 * r["position_max_m"],
+                  1e3 * r["time_offset_prior_error_s"],
+                  1e3 * abs(r["time_offset_error_s"]),
+                  1e3 * r["extrinsic_error_m"], r["extrinsic_error_deg"],
+                  r["wall_s"], "%.0f" % colmap if colmap else "-",
+                  "%.1fx" % (colmap / r["wall_s"]) if colmap else "-"))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--output_path", required=True)
+    parser.add_argument("--preset", default="small")
+    parser.add_argument("--scenes", default="lawn,marsh")
+    parser.add_argument("--seeds", default="1")
+    parser.add_argument("--configs", default=",".join(CONFIGS))
+    parser.add_argument("--offset_errors_s", default="",
+                        help="comma list: also run with the clock-offset "
+                        "prior shifted by these errors")
+    parser.add_argument("--loc_config", default="640x360@20",
+                        help="localization camera WIDTHxHEIGHT@FPS")
+    parser.add_argument("--dataset_root", default="",
+                        help="where datasets are rendered (default OUTPUT)")
+    parser.add_argument("--dcslam", default="")
+    parser.add_argument("--colmap", action="store_true",
+                        help="time stock COLMAP on the same images")
+    parser.add_argument("--colmap_features", type=int, default=2000,
+                        help="SIFT features per image for COLMAP")
+    parser.add_argument("--simulator_args", default="",
+                        help="extra simulate_survey options, one string")
+    parser.add_argument("--mapper_args", default="",
+                        help="extra dual_mapper options, one string")
+    parser.add_argument("--tag_suffix", default="",
+                        help="appended to dataset/run names, e.g. _docfail")
+    args = parser.parse_args()
+    args.simulator_args = shlex.split(args.simulator_args)
+    args.mapper_args = shlex.split(args.mapper_args)
+    dcslam = find_dcslam(args.dcslam)
+    os.makedirs(args.output_path, exist_ok=True)
+    dataset_root = args.dataset_root or args.output_path
+    errors = [0.0] + [float(e) for e in args.offset_errors_s.split(",") if e]
+    results = []
+    for scene in args.scenes.split(","):
+        for seed in [int(s) for s in args.seeds.split(",")]:
+            tag = "%s_%s_%d%s" % (args.preset, scene, seed, args.tag_suffix)
+            dataset = os.path.join(dataset_root, tag)
+            log = os.path.join(args.output_path, tag + ".log")
+            print("== %s" % tag, flush=True)
+            simulate(args, dcslam, scene, seed, dataset, log)
+            truth_offset, truth_tbs = read_truth(dataset)
+            colmap_s = None
+            if args.colmap:
+                colmap_s = colmap_time(args, dataset, os.path.join(
+                    args.output_path, tag + "_colmap"), log)
+            for error in errors:
+                for config in args.configs.split(","):
+                    extra = list(CONFIGS[config])
+                    name = config
+                    if error:
+                        name += "_dt%g" % error
+                        extra += ["--Documentation.time_offset_s",
+                                  repr(offset_prior(dataset) + error)]
+                    workspace = os.path.join(args.output_path,
+                                             tag + "_" + name)
+                    wall, report, score = run_config(args, dcslam, dataset,
+                                                     workspace, extra, log)
+                    results.append(summarize(tag, name, wall, report, score,
+                                             truth_offset, truth_tbs,
+                                             colmap_s))
+                    print_table(results[-1:])
+                    sys.stdout.flush()
+    print()
+    print_table(results)
+    with open(os.path.join(args.output_path, "summary.json"), "w") as f:
+        json.dump(results, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
