@@ -15,14 +15,10 @@
 #include "colmap_ext/util/json.h"
 #include "colmap_ext/util/testing.h"
 #include "importers/dataset/dataset.h"
+#include "tests/survey_test_util.h"
 
 namespace dcslam {
 namespace {
-
-std::string Env(const char* name) {
-  const char* value = std::getenv(name);
-  return value ? value : "";
-}
 
 class DocumentationMapperTest : public ::testing::Test {
  protected:
@@ -32,16 +28,10 @@ class DocumentationMapperTest : public ::testing::Test {
     if (!ExistsFile(workspace_ + "/reports/documentation_mapper.json")) {
       GTEST_SKIP() << "no mapped tiny survey (fixture tiny_mapping)";
     }
-    DatasetOptions options;
-    options.require_documentation = true;
-    dataset_ = LoadDataset(survey_, options);
-    for (size_t i = 0; i < dataset_.cam2->images.size(); ++i) {
-      time_of_[dataset_.cam2->ImageName(i)] =
-          dataset_.cam2->images[i].timestamp_ns;
-    }
-    for (const TimedPose& pose : dataset_.groundtruth_cam2) {
-      truth_[pose.timestamp_ns] = pose.world_from_cam;
-    }
+    DocumentationTruth truth = LoadDocumentationTruth(survey_);
+    dataset_ = std::move(truth.dataset);
+    time_of_ = std::move(truth.time_of);
+    truth_ = std::move(truth.world_from_cam);
     report_ = Json::Parse(
         ReadTextFile(workspace_ + "/reports/documentation_mapper.json"));
   }

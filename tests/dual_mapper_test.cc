@@ -16,14 +16,10 @@
 #include "colmap_ext/util/json.h"
 #include "colmap_ext/util/testing.h"
 #include "importers/dataset/dataset.h"
+#include "tests/survey_test_util.h"
 
 namespace dcslam {
 namespace {
-
-std::string Env(const char* name) {
-  const char* value = std::getenv(name);
-  return value ? value : "";
-}
 
 Eigen::Matrix4d EurocMatrix(const YAML::Node& node) {
   Eigen::Matrix4d m;
@@ -45,16 +41,10 @@ class DualMapperTest : public ::testing::Test {
     if (!ExistsFile(workspace_ + "/reports/dual_mapper.json")) {
       GTEST_SKIP() << "no dual-mapped tiny survey (fixture tiny_dual)";
     }
-    DatasetOptions options;
-    options.require_documentation = true;
-    dataset_ = LoadDataset(survey_, options);
-    for (size_t i = 0; i < dataset_.cam2->images.size(); ++i) {
-      time_of_[dataset_.cam2->ImageName(i)] =
-          dataset_.cam2->images[i].timestamp_ns;
-    }
-    for (const TimedPose& pose : dataset_.groundtruth_cam2) {
-      truth_[pose.timestamp_ns] = pose.world_from_cam;
-    }
+    DocumentationTruth truth = LoadDocumentationTruth(survey_);
+    dataset_ = std::move(truth.dataset);
+    time_of_ = std::move(truth.time_of);
+    truth_ = std::move(truth.world_from_cam);
     truth_yaml_ = YAML::LoadFile(survey_ + "/groundtruth/truth.yaml");
     report_ =
         Json::Parse(ReadTextFile(workspace_ + "/reports/dual_mapper.json"));
@@ -131,24 +121,23 @@ TEST_F(DualMapperTest, CameraPositionsAreMetricAndAccurate) {
 TEST_F(DualMapperTest, ColmapReadsTheUnifiedModel) {
   if (!HasColmap()) GTEST_SKIP() << "colmap binary not found on PATH";
   std::string out;
-  ASSERT_EQ(RunShell("colmap model_analyzer --path " + workspace_ +
-                         "/sparse/0",
+  ASSERT_EQ(RunShell("colmap model_analyzer --path " + workspace_ + "/sparse/0",
                      &out),
             0)
       << out;
   const Reconstruction model = ReadModel(workspace_ + "/sparse/0");
-  EXPECT_NE(out.find("Registered images: " +
-                     std::to_string(model.images.size())),
-            std::string::npos)
+  EXPECT_NE(
+      out.find("Registered images: " + std::to_string(model.images.size())),
+      std::string::npos)
       << out;
 }
 
 TEST_F(DualMapperTest, ARerunWithoutOverwriteIsRefused) {
   std::string out;
-  const int status = RunShell(Env("DCSLAM_BINARY") +
-                                  " dual_bundle_adjuster --dataset_path " +
-                                  survey_ + " --workspace_path " + workspace_,
-                              &out);
+  const int status =
+      RunShell(Env("DCSLAM_BINARY") + " dual_bundle_adjuster --dataset_path " +
+                   survey_ + " --workspace_path " + workspace_,
+               &out);
   EXPECT_NE(status, 0);
   EXPECT_NE(out.find("--overwrite 1"), std::string::npos) << out;
 }

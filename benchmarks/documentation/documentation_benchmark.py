@@ -38,7 +38,8 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from benchmark_util import find_dcslam, run  # noqa: E402
+from benchmark_util import (find_dcslam, offset_prior, run,  # noqa: E402
+                            simulate_survey)
 
 MODES = {
     "guided": [],
@@ -47,33 +48,12 @@ MODES = {
 }
 
 
-def simulate(args, dcslam, scene, seed, dataset, log):
-    if os.path.exists(os.path.join(dataset, "groundtruth", "truth.yaml")):
-        return
-    width, rest = args.loc_config.split("x")
-    height, fps = rest.split("@")
-    run([dcslam, "simulate_survey", "--output_path", dataset, "--preset",
-         args.preset, "--scene", scene, "--seed", str(seed), "--overwrite", "1",
-         "--Rig.loc_width", width, "--Rig.loc_height", height,
-         "--Rig.loc_rate_hz", fps] + args.simulator_args, log)
-
-
 def score_fragment(dcslam, dataset, model, output, log):
     run([dcslam, "model_comparer", "--input_path", model, "--reference_path",
          os.path.join(dataset, "groundtruth", "sparse_cam2"), "--output_path",
          output], log)
     with open(output) as f:
         return json.load(f)
-
-
-def offset_prior(dataset):
-    """time_offset_prior_s of the dataset's cam2/sensor.yaml."""
-    with open(os.path.join(dataset, "cam2", "sensor.yaml")) as f:
-        for line in f:
-            if line.startswith("time_offset_prior_s:"):
-                return float(line.split(":")[1].split("#")[0])
-    sys.exit("ERROR: %s/cam2/sensor.yaml has no time_offset_prior_s" %
-             dataset)
 
 
 def mode_args(mode, dataset):
@@ -186,7 +166,7 @@ def main():
             dataset = os.path.join(dataset_root, tag)
             log = os.path.join(args.output_path, tag + ".log")
             print("== %s" % tag, flush=True)
-            simulate(args, dcslam, scene, seed, dataset, log)
+            simulate_survey(dcslam, args, scene, seed, dataset, log)
             base = os.path.join(args.output_path, tag + "_localization")
             if not os.path.exists(os.path.join(base, "database.db")):
                 run([dcslam, "localization_mapper", "--dataset_path", dataset,

@@ -39,23 +39,13 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "simulator"))
-from benchmark_util import find_dcslam, run  # noqa: E402
+from benchmark_util import (find_dcslam, offset_prior, run,  # noqa: E402
+                            simulate_survey)
 
 CONFIGS = {
     "off": [],
     "on": ["--DualBundleAdjuster.refine_trajectory", "1"],
 }
-
-
-def simulate(args, dcslam, scene, seed, dataset, log):
-    if os.path.exists(os.path.join(dataset, "groundtruth", "truth.yaml")):
-        return
-    width, rest = args.loc_config.split("x")
-    height, fps = rest.split("@")
-    run([dcslam, "simulate_survey", "--output_path", dataset, "--preset",
-         args.preset, "--scene", scene, "--seed", str(seed), "--overwrite", "1",
-         "--Rig.loc_width", width, "--Rig.loc_height", height,
-         "--Rig.loc_rate_hz", fps] + args.simulator_args, log)
 
 
 def read_truth(dataset):
@@ -72,15 +62,6 @@ def read_truth(dataset):
     values = [float(v) for v in data.replace("\n", " ").split(",")]
     matrix = [values[4 * r:4 * r + 4] for r in range(4)]
     return offset, matrix
-
-
-def offset_prior(dataset):
-    with open(os.path.join(dataset, "cam2", "sensor.yaml")) as f:
-        for line in f:
-            if line.startswith("time_offset_prior_s:"):
-                return float(line.split(":")[1].split("#")[0])
-    sys.exit("ERROR: %s/cam2/sensor.yaml has no time_offset_prior_s" %
-             dataset)
 
 
 def matrix_from_report(node):
@@ -205,7 +186,7 @@ def main():
             dataset = os.path.join(dataset_root, tag)
             log = os.path.join(args.output_path, tag + ".log")
             print("== %s" % tag, flush=True)
-            simulate(args, dcslam, scene, seed, dataset, log)
+            simulate_survey(dcslam, args, scene, seed, dataset, log)
             truth_offset, truth_tbs = read_truth(dataset)
             colmap_s = None
             if args.colmap:

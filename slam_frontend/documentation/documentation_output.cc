@@ -14,6 +14,7 @@
 #include "colmap_ext/util/file.h"
 #include "slam_frontend/localization/slam_database_rows.h"
 #include "slam_frontend/solvers/two_view.h"
+#include "slam_frontend/solvers/two_view_rows.h"
 
 namespace dcslam {
 namespace {
@@ -124,12 +125,11 @@ TwoViewGeometry PairGeometry(const Keyframe& keyframe1,
                              const Keyframe& keyframe2,
                              const FeaturePairs& matches,
                              const DocumentationOutputOptions& options) {
-  TwoViewGeometry geometry;
-  geometry.config = TwoViewGeometry::kDegenerate;
-  geometry.matches.resize(0, 2);
   const Rigid3d pose1 = keyframe1.CurrentCamFromWorld();
   const Rigid3d pose2 = keyframe2.CurrentCamFromWorld();
-  if (!((pose2 * pose1.Inverse()).translation.norm() > 1e-9)) return geometry;
+  if (!((pose2 * pose1.Inverse()).translation.norm() > 1e-9)) {
+    return DegenerateGeometryRow();
+  }
   std::vector<Eigen::Vector2d> points1, points2;
   for (const auto& [f1, f2] : matches) {
     points1.push_back(keyframe1.features().points[f1].cast<double>());
@@ -138,21 +138,7 @@ TwoViewGeometry PairGeometry(const Keyframe& keyframe1,
   const RelativeGeometry relative =
       GeometryFromPoses(PinholeOf(keyframe1), PinholeOf(keyframe2), pose1,
                         pose2, points1, points2, options.max_epipolar_error_px);
-  if (relative.num_inliers < options.min_pair_inliers) return geometry;
-  geometry.config = TwoViewGeometry::kCalibrated;
-  geometry.matches.resize(relative.num_inliers, 2);
-  int row = 0;
-  for (size_t i = 0; i < matches.size(); ++i) {
-    if (!relative.inliers[i]) continue;
-    geometry.matches(row, 0) = matches[i].first;
-    geometry.matches(row++, 1) = matches[i].second;
-  }
-  geometry.E = relative.E;
-  geometry.F = relative.F;
-  const Eigen::Quaterniond& q = relative.cam2_from_cam1.rotation;
-  geometry.qvec = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-  geometry.tvec = relative.cam2_from_cam1.translation.normalized();
-  return geometry;
+  return CalibratedGeometryRow(relative, matches, options.min_pair_inliers);
 }
 
 // ---------------------------------------------------------------------------

@@ -8,6 +8,7 @@
 #include "colmap_ext/util/timer.h"
 #include "slam_frontend/solvers/two_view.h"
 #include "slam_frontend/solvers/two_view_models.h"
+#include "slam_frontend/solvers/two_view_rows.h"
 
 namespace dcslam {
 namespace {
@@ -199,12 +200,11 @@ TwoViewGeometry LinkPairGeometry(const Camera& camera1, const Image& image1,
                                  const Camera& camera2, const Image& image2,
                                  const LinkFeaturePairs& matches,
                                  const LinkPairOptions& options) {
-  TwoViewGeometry geometry;
-  geometry.config = TwoViewGeometry::kDegenerate;
-  geometry.matches.resize(0, 2);
   const Rigid3d& pose1 = image1.cam_from_world;
   const Rigid3d& pose2 = image2.cam_from_world;
-  if (!((pose2 * pose1.Inverse()).translation.norm() > 1e-9)) return geometry;
+  if (!((pose2 * pose1.Inverse()).translation.norm() > 1e-9)) {
+    return DegenerateGeometryRow();
+  }
   const TwoViewCamera c1 = PinholeOf(camera1), c2 = PinholeOf(camera2);
   std::vector<Eigen::Vector2d> points1, points2;
   for (const auto& [f1, f2] : matches) {
@@ -229,21 +229,7 @@ TwoViewGeometry LinkPairGeometry(const Camera& camera1, const Image& image1,
       relative = refined;
     }
   }
-  if (relative.num_inliers < options.min_pair_inliers) return geometry;
-  geometry.config = TwoViewGeometry::kCalibrated;
-  geometry.matches.resize(relative.num_inliers, 2);
-  int row = 0;
-  for (size_t i = 0; i < matches.size(); ++i) {
-    if (!relative.inliers[i]) continue;
-    geometry.matches(row, 0) = matches[i].first;
-    geometry.matches(row++, 1) = matches[i].second;
-  }
-  geometry.E = relative.E;
-  geometry.F = relative.F;
-  const Eigen::Quaterniond& q = relative.cam2_from_cam1.rotation;
-  geometry.qvec = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-  geometry.tvec = relative.cam2_from_cam1.translation.normalized();
-  return geometry;
+  return CalibratedGeometryRow(relative, matches, options.min_pair_inliers);
 }
 
 LinkPairCounts WriteLinkPairs(const Reconstruction& model,

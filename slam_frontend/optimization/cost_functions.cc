@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "slam_frontend/optimization/se3_error.h"
+
 namespace dcslam {
 namespace {
 
@@ -126,18 +128,6 @@ struct PointReprojectionFunctor {
   Eigen::Matrix3d rotation;
   Eigen::Vector3d translation;
 };
-
-// sqrt_information * [phi; rho] of delta's SE3 log (rotation first, as
-// the information matrices are given).
-template <typename T>
-void WeightedSE3Error(const Rigid3<T>& delta, const Matrix6d& sqrt_information,
-                      T* residuals_ptr) {
-  const Vector6<T> log = LogSE3(delta);  // [rho; phi]
-  Vector6<T> error;
-  error << log.template tail<3>(), log.template head<3>();
-  Eigen::Map<Vector6<T>> residuals(residuals_ptr);
-  residuals = sqrt_information.cast<T>() * error;
-}
 
 struct RelativePoseFunctor {
   RelativePoseFunctor(const Rigid3d& b_from_a, const Matrix6d& sqrt_information)

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "colmap_ext/util/check.h"
+#include "slam_frontend/optimization/se3_error.h"
 
 namespace dcslam {
 namespace {
@@ -17,17 +18,6 @@ namespace {
 template <typename T>
 Rigid3<T> PoseFromBlocks(const T* q_ptr, const T* t_ptr) {
   return Rigid3<T>(Eigen::Quaternion<T>(q_ptr), Vector3<T>(t_ptr));
-}
-
-// sqrt_information * [phi; rho] of LogSE3(delta) (rotation first).
-template <typename T>
-void WeightedLog(const Rigid3<T>& delta, const Matrix6d& sqrt_information,
-                 T* residuals_ptr) {
-  const Vector6<T> log = LogSE3(delta);  // [rho; phi]
-  Vector6<T> error;
-  error << log.template tail<3>(), log.template head<3>();
-  Eigen::Map<Vector6<T>> residuals(residuals_ptr);
-  residuals = sqrt_information.cast<T>() * error;
 }
 
 template <typename T>
@@ -161,7 +151,7 @@ struct PoseConstraintModel {
                 const Rigid3<T>& world_from_cam0, T* residuals) const {
     const Rigid3<T> error = PoseFromBlocks(q_cw, t_cw) *
                             (world_from_cam0 * PoseFromBlocks(q_dl, t_dl));
-    WeightedLog(error, sqrt_information, residuals);
+    WeightedSE3Error(error, sqrt_information, residuals);
   }
 
   const Trajectory* localization;
@@ -218,8 +208,8 @@ struct ControlRelativeMotionFunctor {
                   T* residuals) const {
     const Rigid3<T> a_from_b =
         PoseFromBlocks(q_a, t_a).Inverse() * PoseFromBlocks(q_b, t_b);
-    WeightedLog(b_from_a_measured.template Cast<T>() * a_from_b,
-                sqrt_information, residuals);
+    WeightedSE3Error(b_from_a_measured.template Cast<T>() * a_from_b,
+                     sqrt_information, residuals);
     return true;
   }
   Rigid3d b_from_a_measured;
