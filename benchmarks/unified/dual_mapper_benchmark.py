@@ -89,15 +89,20 @@ def score_model(dcslam, dataset, workspace, log):
 
 
 def run_config(args, dcslam, dataset, workspace, extra, log):
-    if os.path.exists(workspace):
-        shutil.rmtree(workspace)
-    start = time.monotonic()
-    run([dcslam, "dual_mapper", "--dataset_path", dataset, "--workspace_path",
-         workspace] + extra + args.mapper_args, log)
-    wall = time.monotonic() - start
-    with open(os.path.join(workspace, "reports", "dual_mapper.json")) as f:
+    report_path = os.path.join(workspace, "reports", "dual_mapper.json")
+    if not (args.reuse and os.path.exists(report_path)):
+        if os.path.exists(workspace):
+            shutil.rmtree(workspace)
+        run([dcslam, "dual_mapper", "--dataset_path", dataset,
+             "--workspace_path", workspace] + extra + args.mapper_args, log)
+    with open(report_path) as f:
         report = json.load(f)
-    return wall, report, score_model(dcslam, dataset, workspace, log)
+    if "T_BS_cam2_prior" not in report:  # Workspaces of older versions.
+        with open(os.path.join(workspace, "reports",
+                               "dual_bundle_adjuster.json")) as f:
+            report["T_BS_cam2_prior"] = json.load(f)["T_BS_cam2_prior"]
+    return (report["wall_time_s"], report,
+            score_model(dcslam, dataset, workspace, log))
 
 
 def colmap_time(args, dataset, work, log):
@@ -113,6 +118,8 @@ def colmap_time(args, dataset, work, log):
 def summarize(tag, config, wall, report, score, truth_offset, truth_tbs,
               colmap_s):
     dt, dr = extrinsic_error(truth_tbs, matrix_from_report(report["T_BS_cam2"]))
+    prior_dt, prior_dr = extrinsic_error(
+        truth_tbs, matrix_from_report(report["T_BS_cam2_prior"]))
     return {
         "run": tag, "config": config,
         "num_images": report["num_images"],
@@ -125,25 +132,29 @@ def summarize(tag, config, wall, report, score, truth_offset, truth_tbs,
         "time_offset_prior_error_s": report["time_offset_prior_s"] - truth_offset,
         "time_offset_error_s": report["time_offset_s"] - truth_offset,
         "extrinsic_error_m": dt, "extrinsic_error_deg": dr,
+        "extrinsic_prior_error_m": prior_dt,
+        "extrinsic_prior_error_deg": prior_dr,
         "wall_s": wall, "colmap_s": colmap_s,
     }
 
 
 def print_table(results):
     print("| run | config | in one model | RMSE mm | max mm | prior off ms | "
-          "offset err ms | T_dl err mm / deg | wall s | COLMAP s | ratio |")
-    print("|" + "---|" * 11)
+          "offset err ms | T_dl err mm / deg | (prior's) | wall s | "
+          "COLMAP s | ratio |")
+    print("|" + "---|" * 12)
     for r in results:
         colmap = r["colmap_s"]
         print("| %s | %s | %d/%d (%.1f%%) | %.2f | %.2f | %.0f | %.2f | "
-              "%.2f / %.3f | %.0f | %s | %s |" % (
+              "%.1f / %.3f | %.1f / %.2f | %.0f | %s | %s |" % (
                   r["run"], r["config"], r["num_registered"], r["num_images"],
                   100 * r["registered_fraction"], 1e3 * r["position_rmse_m"],
                   1e3 * r["position_max_m"],
                   1e3 * r["time_offset_prior_error_s"],
                   1e3 * abs(r["time_offset_error_s"]),
                   1e3 * r["extrinsic_error_m"], r["extrinsic_error_deg"],
-                  r["wall_s"], "%.0f" % colmap if colmap else "-",
+                  1e3 * r["extrinsic_prior_error_m"],
+                  r["extrinsic_prior_error_deg"], r["wall_s"], "%.0f" % colmap if colmap else "-",
                   "%.1fx" % (colmap / r["wall_s"]) if colmap else "-"))
 
 
@@ -162,6 +173,9 @@ def main():
     parser.add_argument("--dataset_root", default="",
                         help="where datasets are rendered (default OUTPUT)")
     parser.add_argument("--dcslam", default="")
+    parser.add_argument("--reuse", action="store_true",
+                        help="score existing workspaces instead of mapping "
+                        "again (their reported wall time is used)")
     parser.add_argument("--colmap", action="store_true",
                         help="time stock COLMAP on the same images")
     parser.add_argument("--colmap_features", type=int, default=2000,
