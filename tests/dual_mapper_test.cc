@@ -132,6 +132,26 @@ TEST_F(DualMapperTest, ColmapReadsTheUnifiedModel) {
       << out;
 }
 
+// The documented way to look at the result: the GUI with the workspace
+// database, the dataset as image root and sparse/0. It runs until killed:
+// surviving 8 s with no error in its log is the pass condition.
+TEST_F(DualMapperTest, ColmapGuiOpensTheUnifiedModel) {
+  if (!HasColmap()) GTEST_SKIP() << "colmap binary not found on PATH";
+  std::string log;
+  if (RunShell("command -v xvfb-run", &log) != 0) {
+    GTEST_SKIP() << "xvfb-run not found";
+  }
+  const int code = RunShell(
+      "timeout 8 xvfb-run -a -s '-screen 0 1280x800x24' colmap gui "
+      "--database_path " +
+          workspace_ + "/database.db --image_path " + survey_ +
+          " --import_path " + workspace_ + "/sparse/0",
+      &log);
+  EXPECT_EQ(code, 124) << log;
+  EXPECT_EQ(log.find("ERROR"), std::string::npos) << log;
+  EXPECT_EQ(log.find("Check failed"), std::string::npos) << log;
+}
+
 TEST_F(DualMapperTest, ARerunWithoutOverwriteIsRefused) {
   std::string out;
   const int status =
