@@ -72,15 +72,14 @@ void DualMapperOptions::Check() const {
                "DualMapper.relink_search_radius_px must be positive");
 }
 
-std::vector<std::string> DualMapperOutputs() {
-  std::vector<std::string> outputs = LocalizationOutputs();
-  for (const auto& list :
-       {DocumentationOutputs(), FragmentAlignerOutputs(),
-        FragmentLinkerOutputs(), DualBundleAdjusterOutputs()}) {
-    outputs.insert(outputs.end(), list.begin(), list.end());
-  }
-  outputs.push_back("reports/dual_mapper.json");
-  return outputs;
+std::vector<std::pair<std::string, std::vector<std::string>>>
+DualMapperOutputs() {
+  return {{"localization_mapper", LocalizationOutputs()},
+          {"documentation_mapper", DocumentationOutputs()},
+          {"fragment_aligner", FragmentAlignerOutputs()},
+          {"fragment_linker", FragmentLinkerOutputs()},
+          {"dual_bundle_adjuster", DualBundleAdjusterOutputs()},
+          {"dual_mapper", {"reports/dual_mapper.json"}}};
 }
 
 Json RunDualMapper(const Workspace& workspace, const std::string& dataset_path,
@@ -88,7 +87,9 @@ Json RunDualMapper(const Workspace& workspace, const std::string& dataset_path,
   options.Check();
   const Timer timer;
   workspace.CheckOutsideDataset(dataset_path);
-  workspace.ClaimOutputs("dual_mapper", DualMapperOutputs());
+  for (const auto& [stage, outputs] : DualMapperOutputs()) {
+    workspace.ClaimOutputs(stage, outputs);
+  }
   Json timings = Json::Object();
   RunStage(
       workspace, "localization_mapper",

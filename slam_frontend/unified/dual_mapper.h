@@ -7,6 +7,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "colmap_ext/util/json.h"
 #include "exporters/workspace/workspace.h"
@@ -27,8 +29,9 @@ struct DualMapperOptions {
   void Check() const;
 };
 
-// Every stage's outputs, claimed before any work starts.
-std::vector<std::string> DualMapperOutputs();
+// Every stage's outputs (stage, paths), claimed before any work starts.
+std::vector<std::pair<std::string, std::vector<std::string>>>
+DualMapperOutputs();
 
 // Runs the stages into `workspace`, writing each stage's report
 // (reports/<stage>.json); returns the dual_mapper report.
