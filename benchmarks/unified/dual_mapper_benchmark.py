@@ -7,8 +7,13 @@ size, the localization camera at --loc_config to keep rendering short) and
 runs `dcslam dual_mapper` end to end into a fresh workspace, once per
 configuration:
 
-  off   the paper's optimization (trajectory held)
-  on    with --DualBundleAdjuster.refine_trajectory 1 (beyond the paper)
+  off   the paper's optimization: --DualBundleAdjuster.refine_trajectory 0
+  on    the default, the localization trajectory refined too (beyond the
+        paper)
+
+The localization SLAM runs deterministic (--Localization.deterministic 1,
+single-threaded) so both configurations adjust the same trajectory; with
+--threaded it runs as users run it (faster, but varying run to run).
 
 With --offset_errors_s E1,... each configuration also runs with the
 clock-offset prior of cam2/sensor.yaml shifted by each error.
@@ -43,7 +48,7 @@ from benchmark_util import (find_dcslam, offset_prior, run,  # noqa: E402
                             simulate_survey)
 
 CONFIGS = {
-    "off": [],
+    "off": ["--DualBundleAdjuster.refine_trajectory", "0"],
     "on": ["--DualBundleAdjuster.refine_trajectory", "1"],
 }
 
@@ -93,8 +98,11 @@ def run_config(args, dcslam, dataset, workspace, extra, log):
     if not (args.reuse and os.path.exists(report_path)):
         if os.path.exists(workspace):
             shutil.rmtree(workspace)
+        threads = [] if args.threaded else ["--Localization.deterministic",
+                                            "1"]
         run([dcslam, "dual_mapper", "--dataset_path", dataset,
-             "--workspace_path", workspace] + extra + args.mapper_args, log)
+             "--workspace_path", workspace] + threads + extra +
+            args.mapper_args, log)
     with open(report_path) as f:
         report = json.load(f)
     if "T_BS_cam2_prior" not in report:  # Workspaces of older versions.
@@ -173,6 +181,8 @@ def main():
     parser.add_argument("--dataset_root", default="",
                         help="where datasets are rendered (default OUTPUT)")
     parser.add_argument("--dcslam", default="")
+    parser.add_argument("--threaded", action="store_true",
+                        help="threaded localization SLAM (as users run it)")
     parser.add_argument("--reuse", action="store_true",
                         help="score existing workspaces instead of mapping "
                         "again (their reported wall time is used)")

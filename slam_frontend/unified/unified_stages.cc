@@ -131,6 +131,7 @@ std::map<image_t, int64_t> LinkGroups(const UnifiedInputs& inputs,
 DualBundleAdjusterOptions
 DualBundleAdjusterStageOptions::DefaultAdjusterOptions() {
   DualBundleAdjusterOptions options;
+  options.refine_trajectory = true;
   options.refine_focal_length = false;
   options.refine_principal_point = false;
   options.refine_extra_params = false;

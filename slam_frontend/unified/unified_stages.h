@@ -42,7 +42,9 @@ struct DualBundleAdjusterStageOptions {
   int min_image_observations = 15;
   void Check() const;
   // The calibration in sensor.yaml is trusted: intrinsics are held (on
-  // near-planar ground the focal length trades against height).
+  // near-planar ground the focal length trades against height). The
+  // localization trajectory is refined: links between passes remove the
+  // stereo drift the paper's formulation passes on to the map.
   static DualBundleAdjusterOptions DefaultAdjusterOptions();
 };
 
