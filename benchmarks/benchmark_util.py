@@ -1,5 +1,7 @@
 """Helpers shared by the benchmark scripts (imported, not run)."""
+import argparse
 import os
+import shlex
 import shutil
 import subprocess
 import sys
@@ -46,3 +48,38 @@ def offset_prior(dataset):
                 return float(line.split(":")[1].split("#")[0])
     sys.exit("ERROR: %s/cam2/sensor.yaml has no time_offset_prior_s" %
              dataset)
+
+
+def survey_argument_parser(description, mapper):
+    """The options the survey benchmarks share: where to write and render,
+    which surveys (preset, scenes, seeds, localization camera, extra
+    simulator options, a name suffix), the dcslam binary, and extra options
+    for `mapper`, the command they benchmark."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--output_path", required=True)
+    parser.add_argument("--preset", default="small")
+    parser.add_argument("--scenes", default="lawn,marsh")
+    parser.add_argument("--seeds", default="1")
+    parser.add_argument("--loc_config", default="640x360@20",
+                        help="localization camera WIDTHxHEIGHT@FPS")
+    parser.add_argument("--dataset_root", default="",
+                        help="where datasets are rendered (default OUTPUT)")
+    parser.add_argument("--dcslam", default="")
+    parser.add_argument("--simulator_args", default="",
+                        help="extra simulate_survey options, one string")
+    parser.add_argument("--mapper_args", default="",
+                        help="extra %s options, one string" % mapper)
+    parser.add_argument("--tag_suffix", default="",
+                        help="appended to dataset/run names, e.g. _docfail")
+    return parser
+
+
+def parse_survey_arguments(parser):
+    """Parses, splits the option strings, creates OUTPUT; returns (args,
+    dcslam binary, dataset root)."""
+    args = parser.parse_args()
+    args.simulator_args = shlex.split(args.simulator_args)
+    args.mapper_args = shlex.split(args.mapper_args)
+    dcslam = find_dcslam(args.dcslam)
+    os.makedirs(args.output_path, exist_ok=True)
+    return args, dcslam, args.dataset_root or args.output_path

@@ -29,17 +29,15 @@ Example (from the repository root, after scripts/build.sh):
       --tag_suffix _docfail --simulator_args "--Failures.num_failures 6 \
       --Failures.duration_s 0.6 --Failures.camera documentation"
 """
-import argparse
 import json
 import os
-import shlex
 import shutil
 import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from benchmark_util import (find_dcslam, offset_prior, run,  # noqa: E402
-                            simulate_survey)
+from benchmark_util import (offset_prior, parse_survey_arguments,  # noqa
+                            run, simulate_survey, survey_argument_parser)
 
 MODES = {
     "guided": [],
@@ -131,32 +129,13 @@ def print_table(results):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--output_path", required=True)
-    parser.add_argument("--preset", default="small")
-    parser.add_argument("--scenes", default="lawn,marsh")
-    parser.add_argument("--seeds", default="1")
+    parser = survey_argument_parser(__doc__.split("\n")[0],
+                                    "documentation_mapper")
     parser.add_argument("--modes", default=",".join(MODES))
     parser.add_argument("--offset_errors_s", default="",
                         help="comma list: also run guided with the clock "
                         "offset prior shifted by these errors")
-    parser.add_argument("--loc_config", default="640x360@20",
-                        help="localization camera WIDTHxHEIGHT@FPS")
-    parser.add_argument("--dataset_root", default="",
-                        help="where datasets are rendered (default OUTPUT)")
-    parser.add_argument("--dcslam", default="")
-    parser.add_argument("--simulator_args", default="",
-                        help="extra simulate_survey options, one string")
-    parser.add_argument("--mapper_args", default="",
-                        help="extra documentation_mapper options, one string")
-    parser.add_argument("--tag_suffix", default="",
-                        help="appended to dataset/run names, e.g. _docfail")
-    args = parser.parse_args()
-    args.simulator_args = shlex.split(args.simulator_args)
-    args.mapper_args = shlex.split(args.mapper_args)
-    dcslam = find_dcslam(args.dcslam)
-    os.makedirs(args.output_path, exist_ok=True)
-    dataset_root = args.dataset_root or args.output_path
+    args, dcslam, dataset_root = parse_survey_arguments(parser)
     modes = args.modes.split(",") + [
         "guided_dt%g" % float(e) for e in args.offset_errors_s.split(",") if e]
     results = []

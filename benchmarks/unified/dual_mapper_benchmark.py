@@ -36,7 +36,6 @@ import argparse
 import json
 import math
 import os
-import shlex
 import shutil
 import sys
 import time
@@ -44,8 +43,8 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "simulator"))
-from benchmark_util import (find_dcslam, offset_prior, run,  # noqa: E402
-                            simulate_survey)
+from benchmark_util import (offset_prior, parse_survey_arguments,  # noqa
+                            run, simulate_survey, survey_argument_parser)
 
 CONFIGS = {
     "off": ["--DualBundleAdjuster.refine_trajectory", "0"],
@@ -162,25 +161,17 @@ def print_table(results):
                   1e3 * abs(r["time_offset_error_s"]),
                   1e3 * r["extrinsic_error_m"], r["extrinsic_error_deg"],
                   1e3 * r["extrinsic_prior_error_m"],
-                  r["extrinsic_prior_error_deg"], r["wall_s"], "%.0f" % colmap if colmap else "-",
+                  r["extrinsic_prior_error_deg"], r["wall_s"],
+                  "%.0f" % colmap if colmap else "-",
                   "%.1fx" % (colmap / r["wall_s"]) if colmap else "-"))
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--output_path", required=True)
-    parser.add_argument("--preset", default="small")
-    parser.add_argument("--scenes", default="lawn,marsh")
-    parser.add_argument("--seeds", default="1")
+    parser = survey_argument_parser(__doc__.split("\n")[0], "dual_mapper")
     parser.add_argument("--configs", default=",".join(CONFIGS))
     parser.add_argument("--offset_errors_s", default="",
                         help="comma list: also run with the clock-offset "
                         "prior shifted by these errors")
-    parser.add_argument("--loc_config", default="640x360@20",
-                        help="localization camera WIDTHxHEIGHT@FPS")
-    parser.add_argument("--dataset_root", default="",
-                        help="where datasets are rendered (default OUTPUT)")
-    parser.add_argument("--dcslam", default="")
     parser.add_argument("--threaded", action="store_true",
                         help="threaded localization SLAM (as users run it)")
     parser.add_argument("--reuse", action="store_true",
@@ -190,18 +181,7 @@ def main():
                         help="time stock COLMAP on the same images")
     parser.add_argument("--colmap_features", type=int, default=2000,
                         help="SIFT features per image for COLMAP")
-    parser.add_argument("--simulator_args", default="",
-                        help="extra simulate_survey options, one string")
-    parser.add_argument("--mapper_args", default="",
-                        help="extra dual_mapper options, one string")
-    parser.add_argument("--tag_suffix", default="",
-                        help="appended to dataset/run names, e.g. _docfail")
-    args = parser.parse_args()
-    args.simulator_args = shlex.split(args.simulator_args)
-    args.mapper_args = shlex.split(args.mapper_args)
-    dcslam = find_dcslam(args.dcslam)
-    os.makedirs(args.output_path, exist_ok=True)
-    dataset_root = args.dataset_root or args.output_path
+    args, dcslam, dataset_root = parse_survey_arguments(parser)
     errors = [0.0] + [float(e) for e in args.offset_errors_s.split(",") if e]
     results = []
     for scene in args.scenes.split(","):
