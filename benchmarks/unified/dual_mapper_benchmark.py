@@ -11,9 +11,11 @@ configuration:
   on    the default, the localization trajectory refined too (beyond the
         paper)
 
-The localization SLAM runs deterministic (--Localization.deterministic 1,
-single-threaded) so both configurations adjust the same trajectory; with
---threaded it runs as users run it (faster, but varying run to run).
+The localization SLAM runs once per survey (`dcslam localization_mapper`,
+threaded as users run it) and every configuration maps a copy of that
+workspace with --DualMapper.reuse_localization 1, so all configurations
+adjust the same trajectory. Wall times are end to end: the localization's
+plus dual_mapper's.
 
 With --offset_errors_s E1,... each configuration also runs with the
 clock-offset prior of cam2/sensor.yaml shifted by each error.
@@ -92,16 +94,27 @@ def score_model(dcslam, dataset, workspace, log):
         return json.load(f)
 
 
-def run_config(args, dcslam, dataset, workspace, extra, log):
+def map_localization(dcslam, dataset, base, log):
+    """Stereo SLAM once per survey; returns its wall time (s)."""
+    report_path = os.path.join(base, "reports", "localization_mapper.json")
+    if not os.path.exists(report_path):
+        if os.path.exists(base):
+            shutil.rmtree(base)
+        run([dcslam, "localization_mapper", "--dataset_path", dataset,
+             "--workspace_path", base], log)
+    with open(report_path) as f:
+        return json.load(f)["wall_time_s"]
+
+
+def run_config(args, dcslam, dataset, base, workspace, extra, log):
     report_path = os.path.join(workspace, "reports", "dual_mapper.json")
     if not (args.reuse and os.path.exists(report_path)):
         if os.path.exists(workspace):
             shutil.rmtree(workspace)
-        threads = [] if args.threaded else ["--Localization.deterministic",
-                                            "1"]
+        shutil.copytree(base, workspace)
         run([dcslam, "dual_mapper", "--dataset_path", dataset,
-             "--workspace_path", workspace] + threads + extra +
-            args.mapper_args, log)
+             "--workspace_path", workspace, "--DualMapper.reuse_localization",
+             "1"] + extra + args.mapper_args, log)
     with open(report_path) as f:
         report = json.load(f)
     if "T_BS_cam2_prior" not in report:  # Workspaces of older versions.
@@ -172,8 +185,6 @@ def main():
     parser.add_argument("--offset_errors_s", default="",
                         help="comma list: also run with the clock-offset "
                         "prior shifted by these errors")
-    parser.add_argument("--threaded", action="store_true",
-                        help="threaded localization SLAM (as users run it)")
     parser.add_argument("--reuse", action="store_true",
                         help="score existing workspaces instead of mapping "
                         "again (their reported wall time is used)")
@@ -192,6 +203,8 @@ def main():
             print("== %s" % tag, flush=True)
             simulate_survey(dcslam, args, scene, seed, dataset, log)
             truth_offset, truth_tbs = read_truth(dataset)
+            base = os.path.join(args.output_path, tag + "_localization")
+            localization_s = map_localization(dcslam, dataset, base, log)
             colmap_s = None
             if args.colmap:
                 colmap_s = colmap_time(args, dataset, os.path.join(
@@ -207,7 +220,9 @@ def main():
                     workspace = os.path.join(args.output_path,
                                              tag + "_" + name)
                     wall, report, score = run_config(args, dcslam, dataset,
-                                                     workspace, extra, log)
+                                                     base, workspace, extra,
+                                                     log)
+                    wall += localization_s
                     results.append(summarize(tag, name, wall, report, score,
                                              truth_offset, truth_tbs,
                                              colmap_s))

@@ -195,6 +195,10 @@ int RunDualMapperCommand(int argc, char** argv) {
   options.AddDefaultOption("overwrite", &overwrite);
   options.AddDefaultOption("DualMapper.num_rounds", &mapper.num_rounds,
                            "link-and-adjust rounds");
+  options.AddDefaultOption("DualMapper.reuse_localization",
+                           &mapper.reuse_localization,
+                           "keep the workspace's localization_mapper result "
+                           "if there is one");
   options.AddDefaultOption("DualMapper.relink_search_radius_px",
                            &mapper.relink_search_radius_px,
                            "linker search radius after the first round");

@@ -2,6 +2,7 @@
 
 #include "colmap_ext/scene/reconstruction_io.h"
 #include "colmap_ext/util/check.h"
+#include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/timer.h"
 #include "importers/dataset/dataset.h"
@@ -87,17 +88,26 @@ Json RunDualMapper(const Workspace& workspace, const std::string& dataset_path,
   options.Check();
   const Timer timer;
   workspace.CheckOutsideDataset(dataset_path);
+  const bool map_localization =
+      !(options.reuse_localization &&
+        ExistsFile(workspace.LocalizationTrajectoryPath()));
   for (const auto& [stage, outputs] : DualMapperOutputs()) {
+    if (stage == "localization_mapper" && !map_localization) continue;
     workspace.ClaimOutputs(stage, outputs);
   }
   Json timings = Json::Object();
-  RunStage(
-      workspace, "localization_mapper",
-      [&] {
-        return RunLocalizationStage(workspace, dataset_path,
-                                    options.localization);
-      },
-      &timings);
+  if (map_localization) {
+    RunStage(
+        workspace, "localization_mapper",
+        [&] {
+          return RunLocalizationStage(workspace, dataset_path,
+                                      options.localization);
+        },
+        &timings);
+  } else {
+    DCSLAM_LOG(INFO) << "dual_mapper: reusing the localization in "
+                     << workspace.LocalizationDir();
+  }
   RunStage(
       workspace, "documentation_mapper",
       [&] {
@@ -151,6 +161,7 @@ Json RunDualMapper(const Workspace& workspace, const std::string& dataset_path,
   workspace.WriteReport("dual_bundle_adjuster", final_report, nullptr);
 
   Json report = DualMapperSummary(final_report);
+  report["reused_localization"] = !map_localization;
   report["rounds"] = rounds;
   timings["total_s"] = timer.ElapsedSeconds();
   report["timings"] = timings;

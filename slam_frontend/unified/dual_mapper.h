@@ -24,6 +24,10 @@ struct DualMapperOptions {
   FragmentAlignerOptions aligner;
   FragmentLinkerStageOptions linker;
   DualBundleAdjusterStageOptions adjuster;
+  // Keep the workspace's localization (trajectory, database rows) if it
+  // has one instead of mapping the stereo camera again, e.g. to map the
+  // documentation camera again with other options.
+  bool reuse_localization = false;
   int num_rounds = 2;
   double relink_search_radius_px = 20.0;  // Rounds after the first.
   void Check() const;
