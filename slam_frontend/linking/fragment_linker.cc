@@ -203,14 +203,35 @@ GroupPairKey PairKey(int64_t a, int64_t b) {
   return {std::min(a, b), std::max(a, b)};
 }
 
+Eigen::Vector3d MedianPosition(const std::vector<LinkLandmark>& landmarks) {
+  Eigen::Vector3d median = Eigen::Vector3d::Zero();
+  if (landmarks.empty()) return median;
+  std::vector<double> values(landmarks.size());
+  for (int k = 0; k < 3; ++k) {
+    for (size_t i = 0; i < landmarks.size(); ++i) {
+      values[i] = landmarks[i].xyz[k];
+    }
+    std::nth_element(values.begin(), values.begin() + values.size() / 2,
+                     values.end());
+    median[k] = values[values.size() / 2];
+  }
+  return median;
+}
+
 // Matches every image against the landmarks of each other frame group it
 // may see; fills the unit and pair statistics.
 std::vector<Correspondence> MatchAll(
     const Prepared& prepared, const FragmentLinkerOptions& options,
     std::map<GroupPairKey, LinkGroupPair>* pairs, FragmentLinkResult* result) {
-  PointGrid grid(options.grid_cell_size_m);
+  // Origin at the median landmark, so a diverged landmark far away is left
+  // out of the index instead of placing it.
+  PointGrid grid(options.grid_cell_size_m, MedianPosition(prepared.landmarks));
   for (size_t i = 0; i < prepared.landmarks.size(); ++i) {
-    grid.Insert(i, prepared.landmarks[i].xyz);
+    if (grid.InRange(prepared.landmarks[i].xyz)) {
+      grid.Insert(i, prepared.landmarks[i].xyz);
+    } else {
+      ++result->num_landmarks_not_indexed;
+    }
   }
   std::vector<Correspondence> matches;
   for (const LinkImage& image : prepared.images) {
@@ -303,6 +324,7 @@ Json FragmentLinkResult::ToJson() const {
   json["num_units_validated"] = num_units_validated;
   json["num_units_rejected_shift"] = num_units_rejected_shift;
   json["num_candidate_matches"] = num_candidate_matches;
+  json["num_landmarks_not_indexed"] = num_landmarks_not_indexed;
   json["num_validated_matches"] = num_validated_matches;
   json["num_pairs_considered"] = static_cast<int64_t>(group_pairs.size());
   json["num_pairs_linked"] = num_pairs_linked;

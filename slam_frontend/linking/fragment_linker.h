@@ -103,7 +103,10 @@ struct FragmentLinkResult {
   int64_t num_units_validated = 0;
   int64_t num_units_rejected_shift = 0;  // Pose too far from the image's.
   int64_t num_candidate_matches = 0;     // Descriptor matches, first search.
-  int64_t num_validated_matches = 0;     // After the pose and pair checks.
+  // Landmarks too far (~260 km at 0.25 m cells) from the median to index:
+  // diverged ones, never matched.
+  int64_t num_landmarks_not_indexed = 0;
+  int64_t num_validated_matches = 0;  // After the pose and pair checks.
   // Group pairs with a tried unit; linked ones have >= min_link_matches.
   std::vector<LinkGroupPair> group_pairs;
   int64_t num_pairs_linked = 0;

@@ -25,6 +25,19 @@ PointGrid::PointGrid(double cell_size_m) : cell_size_(cell_size_m) {
                "PointGrid: cell size must be > 0, got " << cell_size_m);
 }
 
+PointGrid::PointGrid(double cell_size_m, const Eigen::Vector3d& origin)
+    : PointGrid(cell_size_m) {
+  DCSLAM_CHECK(origin.allFinite(), "PointGrid: the origin is not finite");
+  origin_ = origin;
+  has_origin_ = true;
+}
+
+bool PointGrid::InRange(const Eigen::Vector3d& xyz) const {
+  if (!xyz.allFinite()) return false;
+  if (!has_origin_) return true;
+  return ((xyz - origin_).array().abs() < (kOffset - 1) * cell_size_).all();
+}
+
 Eigen::Vector3i PointGrid::CellOf(const Eigen::Vector3d& xyz) const {
   Eigen::Vector3i cell;
   for (int k = 0; k < 3; ++k) {
@@ -54,12 +67,14 @@ Eigen::Vector3i PointGrid::CellOfKey(uint64_t key) {
 
 void PointGrid::Insert(uint64_t id, const Eigen::Vector3d& xyz) {
   DCSLAM_CHECK(xyz.allFinite(), "PointGrid: point " << id << " is not finite");
-  if (points_.empty()) origin_ = xyz;
-  DCSLAM_CHECK(
-      ((xyz - origin_).array().abs() < (kOffset - 1) * cell_size_).all(),
-      "PointGrid: point " << id << " (" << xyz.transpose()
-                          << ") is too far from the first point ("
-                          << origin_.transpose() << ") for the grid");
+  if (!has_origin_) {
+    origin_ = xyz;
+    has_origin_ = true;
+  }
+  DCSLAM_CHECK(InRange(xyz), "PointGrid: point "
+                                 << id << " (" << xyz.transpose()
+                                 << ") is too far from the origin ("
+                                 << origin_.transpose() << ") for the grid");
   DCSLAM_CHECK(points_.size() < UINT32_MAX, "PointGrid: too many points");
   cells_[Key(CellOf(xyz))].push_back(static_cast<uint32_t>(points_.size()));
   points_.push_back({id, xyz});

@@ -15,10 +15,16 @@ class PointGrid {
   // Throws dcslam::Error unless cell_size_m is finite and > 0.
   explicit PointGrid(double cell_size_m);
 
-  // Ids need not be unique or ordered. Cells are counted from the first
-  // point inserted, so large (e.g. UTM) coordinates are fine. Throws
-  // dcslam::Error for a non-finite point or one more than ~2^20 cells from
-  // the first.
+  // Cells are counted from `origin` (default: the first point inserted),
+  // so large (e.g. UTM) coordinates are fine.
+  PointGrid(double cell_size_m, const Eigen::Vector3d& origin);
+
+  // Whether xyz is finite and within ~2^20 cells of the origin (always
+  // true before the first insert without an origin).
+  bool InRange(const Eigen::Vector3d& xyz) const;
+
+  // Ids need not be unique or ordered. Throws dcslam::Error for a point
+  // that is not InRange.
   void Insert(uint64_t id, const Eigen::Vector3d& xyz);
 
   // Ids of the points inside the closed box [min_corner, max_corner],
@@ -42,6 +48,7 @@ class PointGrid {
 
   double cell_size_;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  bool has_origin_ = false;
   std::vector<Entry> points_;
   std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
 };

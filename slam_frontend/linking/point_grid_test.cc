@@ -92,6 +92,21 @@ TEST(PointGrid, RejectsBadInput) {
   EXPECT_EQ(grid.size(), 1u);
 }
 
+// A diverged point (kilometres away) must not become the origin: with an
+// explicit origin it is out of range and the others index normally.
+TEST(PointGrid, ExplicitOriginKeepsFarPointsOut) {
+  PointGrid grid(0.25, Eigen::Vector3d(1, 1, 0));
+  EXPECT_FALSE(grid.InRange({3.7e5, 1.0e6, 6.1e5}));
+  EXPECT_FALSE(grid.InRange({std::numeric_limits<double>::quiet_NaN(), 0, 0}));
+  EXPECT_TRUE(grid.InRange({0, 0, 0}));
+  EXPECT_THROW(grid.Insert(1, {3.7e5, 1.0e6, 6.1e5}), Error);
+  grid.Insert(2, {0, 0, 0});
+  grid.Insert(3, {2, 2, 0});
+  EXPECT_EQ(grid.QueryBox({-1, -1, -1}, {3, 3, 1}),
+            (std::vector<uint64_t>{2, 3}));
+  EXPECT_THROW(PointGrid(0.25, Eigen::Vector3d(1e300 * 1e300, 0, 0)), Error);
+}
+
 TEST(PointGrid, LargeCoordinates) {
   const Eigen::Vector3d utm(512345.5, 5123456.25, 310.0);
   PointGrid grid(0.25);

@@ -437,9 +437,29 @@ ceres::Solver::Options SolverOptions(const DualBundleAdjusterOptions& options,
   return solver;
 }
 
+// The largest angle (rad) between the rays from two of the track's
+// cameras to the point.
+double MaxTriangulationAngle(const Point3D& point,
+                             const Reconstruction& model) {
+  std::vector<Eigen::Vector3d> rays;
+  for (const TrackElement& el : point.track) {
+    rays.push_back((model.images.at(el.image_id).ProjectionCenter() - point.xyz)
+                       .normalized());
+  }
+  double min_cos = 1.0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    for (size_t j = i + 1; j < rays.size(); ++j) {
+      min_cos = std::min(min_cos, rays[i].dot(rays[j]));
+    }
+  }
+  return std::acos(std::clamp(min_cos, -1.0, 1.0));
+}
+
 // COLMAP's filter: unlink observations with a large error or behind the
-// camera; delete points left with < 2. Returns {removed, deleted}.
+// camera; delete points left with < 2 or with too small a triangulation
+// angle. Returns {removed, deleted}.
 std::pair<int64_t, int64_t> FilterObservations(double max_error_px,
+                                               double min_angle_rad,
                                                Reconstruction* model) {
   int64_t removed = 0;
   std::vector<point3D_t> to_delete;
@@ -461,7 +481,10 @@ std::pair<int64_t, int64_t> FilterObservations(double max_error_px,
       }
     }
     point.track = std::move(kept);
-    if (point.track.size() < 2) to_delete.push_back(point_id);
+    if (point.track.size() < 2 ||
+        MaxTriangulationAngle(point, *model) < min_angle_rad) {
+      to_delete.push_back(point_id);
+    }
   }
   for (const point3D_t id : to_delete) model->DeletePoint3D(id);
   return {removed, static_cast<int64_t>(to_delete.size())};
@@ -541,8 +564,9 @@ int64_t SolveAndFilter(const DualBundleInput& input,
   result->images_without_pose_constraint = builder.unconstrained();
 
   timer.Restart();
-  const auto [removed, deleted] =
-      FilterObservations(options.max_reprojection_error_px, model);
+  const auto [removed, deleted] = FilterObservations(
+      options.max_reprojection_error_px,
+      options.min_triangulation_angle_deg * M_PI / 180.0, model);
   result->filter_ms += timer.ElapsedMs();
   result->observations_removed_per_round.push_back(removed);
   result->points_deleted_per_round.push_back(deleted);

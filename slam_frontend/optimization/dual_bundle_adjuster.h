@@ -108,6 +108,10 @@ struct DualBundleAdjusterOptions {
   // code) unless robust_refinement: its observations are all within the
   // filter's bound.
   double max_reprojection_error_px = 4.0;
+  // The filter also deletes points whose largest triangulation angle is
+  // below this (COLMAP's filter_min_tri_angle): nothing holds their depth,
+  // and the solver may send them kilometres away.
+  double min_triangulation_angle_deg = 1.5;
   int num_outlier_rounds = 2;
   double robust_function_tolerance = 1e-5;
   bool robust_refinement = false;

@@ -146,6 +146,44 @@ TEST(DualBundleAdjuster, HoldsBlocksConstant) {
   }
 }
 
+// A point far beyond the ground, seen by two neighbouring images: its
+// rays are nearly parallel, nothing holds its depth, and the filter deletes
+// it (COLMAP's minimum triangulation angle) while ground points stay.
+TEST(DualBundleAdjuster, DeletesPointsWithoutParallax) {
+  const SceneOptions o = SmallScene();
+  Scene scene = MakeScene(o);
+  Reconstruction& model = scene.model;
+  auto it = model.images.begin();
+  Image& image1 = it->second;
+  Image& image2 = (++it)->second;
+  const Eigen::Vector3d far =
+      image1.ProjectionCenter() +
+      2000.0 * (image1.cam_from_world.rotation.inverse() *
+                Eigen::Vector3d(0.05, 0.02, 1.0).normalized());
+  const Camera& camera = model.cameras.at(image1.camera_id);
+  std::vector<TrackElement> track;
+  for (Image* image : {&image1, &image2}) {
+    Point2D p;
+    p.xy = camera.ImgFromCam(image->cam_from_world * far);
+    image->points2D.push_back(p);
+    track.push_back({image->image_id,
+                     static_cast<point2D_t>(image->points2D.size() - 1)});
+  }
+  const point3D_t far_id = model.AddPoint3D(far, track);
+  const size_t num_points = model.points3D.size();
+  Reconstruction unfiltered = model;
+  DualBundleAdjusterOptions options;
+  options.min_triangulation_angle_deg = 0;
+  AdjustDualBundle(MakeInput(scene, o, 0.01, 0.005, 0.3), options,
+                   &unfiltered);
+  EXPECT_EQ(unfiltered.points3D.count(far_id), 1u);
+  AdjustDualBundle(MakeInput(scene, o, 0.01, 0.005, 0.3),
+                   DualBundleAdjusterOptions(), &model);
+  EXPECT_EQ(model.points3D.count(far_id), 0u);
+  EXPECT_GT(model.points3D.size(), 0.95 * num_points);
+  model.Validate();
+}
+
 TEST(DualBundleAdjuster, Deterministic) {
   const SceneOptions o = SmallScene();
   Scene a = MakeScene(o);

@@ -74,6 +74,11 @@ void DualBundleAdjusterOptions::Check() const {
   check_positive(pose_loss_scale, "pose_loss_scale");
   check_positive(image_time_sigma_s, "image_time_sigma_s");
   check_positive(max_reprojection_error_px, "max_reprojection_error_px");
+  DCSLAM_CHECK(
+      min_triangulation_angle_deg >= 0 && min_triangulation_angle_deg < 90,
+      "DualBundleAdjusterOptions: min_triangulation_angle_deg must "
+      "be in [0, 90), got "
+          << min_triangulation_angle_deg);
   check_positive(trajectory_control_interval_s,
                  "trajectory_control_interval_s");
   check_non_negative(trajectory_drift_m_per_m, "trajectory_drift_m_per_m");
