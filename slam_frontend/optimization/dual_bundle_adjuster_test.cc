@@ -146,8 +146,8 @@ TEST(DualBundleAdjuster, HoldsBlocksConstant) {
   }
 }
 
-// A point far beyond the ground, seen by two neighbouring images: its
-// rays are nearly parallel, nothing holds its depth, and the filter deletes
+// A point 30 m beyond the ground, seen by two neighbouring images: its
+// rays are nearly parallel (< 1 deg), nothing holds its depth, and the filter deletes
 // it (COLMAP's minimum triangulation angle) while ground points stay.
 TEST(DualBundleAdjuster, DeletesPointsWithoutParallax) {
   const SceneOptions o = SmallScene();
@@ -158,7 +158,7 @@ TEST(DualBundleAdjuster, DeletesPointsWithoutParallax) {
   Image& image2 = (++it)->second;
   const Eigen::Vector3d far =
       image1.ProjectionCenter() +
-      2000.0 * (image1.cam_from_world.rotation.inverse() *
+      30.0 * (image1.cam_from_world.rotation.inverse() *
                 Eigen::Vector3d(0.05, 0.02, 1.0).normalized());
   const Camera& camera = model.cameras.at(image1.camera_id);
   std::vector<TrackElement> track;
