@@ -98,12 +98,6 @@ std::map<int64_t, Reconstruction> LoadFragmentModels(
   return models;
 }
 
-std::map<image_t, int64_t> GroupOfImages(const UnifiedInputs& inputs) {
-  std::map<image_t, int64_t> groups;
-  for (const auto& [id, info] : inputs.images) groups[id] = info.group;
-  return groups;
-}
-
 std::map<image_t, int64_t> ImageTimestamps(const UnifiedInputs& inputs) {
   std::map<image_t, int64_t> times;
   for (const auto& [id, info] : inputs.images) times[id] = info.timestamp_ns;

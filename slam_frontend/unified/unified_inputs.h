@@ -62,9 +62,6 @@ UnifiedInputs LoadUnifiedInputs(const Workspace& workspace,
 std::map<int64_t, Reconstruction> LoadFragmentModels(
     const Workspace& workspace, const UnifiedInputs& inputs);
 
-// Group of every documentation image (the linker's input).
-std::map<image_t, int64_t> GroupOfImages(const UnifiedInputs& inputs);
-
 // Documentation timestamps by image id (the bundle adjuster's input).
 std::map<image_t, int64_t> ImageTimestamps(const UnifiedInputs& inputs);
 
