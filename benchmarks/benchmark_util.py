@@ -1,5 +1,7 @@
 """Helpers shared by the benchmark scripts (imported, not run)."""
 import argparse
+import json
+import math
 import os
 import shlex
 import shutil
@@ -83,3 +85,61 @@ def parse_survey_arguments(parser):
     dcslam = find_dcslam(args.dcslam)
     os.makedirs(args.output_path, exist_ok=True)
     return args, dcslam, args.dataset_root or args.output_path
+
+
+def surveys(args, dcslam, dataset_root):
+    """Yields (scene, seed, tag, dataset, log) for every scene and seed of
+    the arguments, rendering the survey first if it is not there."""
+    for scene in args.scenes.split(","):
+        for seed in [int(s) for s in args.seeds.split(",")]:
+            tag = "%s_%s_%d%s" % (args.preset, scene, seed, args.tag_suffix)
+            dataset = os.path.join(dataset_root, tag)
+            log = os.path.join(args.output_path, tag + ".log")
+            print("== %s" % tag, flush=True)
+            simulate_survey(dcslam, args, scene, seed, dataset, log)
+            yield scene, seed, tag, dataset, log
+
+
+def map_localization_once(dcslam, dataset, base, log):
+    """`dcslam localization_mapper` into `base` unless it finished there
+    before; returns its wall time (s) from its report."""
+    report_path = os.path.join(base, "reports", "localization_mapper.json")
+    if not os.path.exists(report_path):
+        if os.path.exists(base):
+            shutil.rmtree(base)
+        run([dcslam, "localization_mapper", "--dataset_path", dataset,
+             "--workspace_path", base], log)
+    with open(report_path) as f:
+        return json.load(f)["wall_time_s"]
+
+
+def read_truth(dataset):
+    """time_offset_s and the T_BS_cam2 rows (4x4, row-major lists) of a
+    simulated survey's groundtruth/truth.yaml (no YAML module needed)."""
+    path = os.path.join(dataset, "groundtruth", "truth.yaml")
+    if not os.path.exists(path):
+        sys.exit("ERROR: %s: missing (not a simulated survey)" % path)
+    with open(path) as f:
+        text = f.read()
+    offset = None
+    for line in text.splitlines():
+        if line.startswith("time_offset_s:"):
+            offset = float(line.split(":")[1])
+    block = text[text.index("T_BS_cam2:"):]
+    data = block[block.index("[") + 1:block.index("]")]
+    values = [float(v) for v in data.replace("\n", " ").split(",")]
+    return offset, [values[4 * r:4 * r + 4] for r in range(4)]
+
+
+def matrix_from_report(node):
+    """A report's EuRoC {cols, rows, data} matrix as 4 row lists."""
+    d = node["data"]
+    return [d[4 * r:4 * r + 4] for r in range(4)]
+
+
+def extrinsic_error(truth, estimate):
+    """Translation (m) and rotation (deg) of truth^-1 * estimate."""
+    dt = math.sqrt(sum((truth[r][3] - estimate[r][3]) ** 2 for r in range(3)))
+    trace = sum(truth[k][r] * estimate[k][r] for r in range(3) for k in range(3))
+    angle = math.degrees(math.acos(max(-1.0, min(1.0, (trace - 1) / 2))))
+    return dt, angle

@@ -5,20 +5,13 @@ Usage: unified_summary.py WORKSPACE DATASET (after dcslam dual_mapper and
 model_comparer into WORKSPACE/reports/unified_accuracy.json).
 """
 import json
-import math
 import os
 import sys
 
-
-def truth(dataset):
-    with open(os.path.join(dataset, "groundtruth", "truth.yaml")) as f:
-        text = f.read()
-    offset = next(float(line.split(":")[1]) for line in text.splitlines()
-                  if line.startswith("time_offset_s:"))
-    block = text[text.index("T_BS_cam2:"):]
-    values = [float(v) for v in
-              block[block.index("[") + 1:block.index("]")].split(",")]
-    return offset, [values[4 * r:4 * r + 4] for r in range(4)]
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__))), "benchmarks"))
+from benchmark_util import (extrinsic_error, matrix_from_report,  # noqa: E402
+                            read_truth)
 
 
 def main():
@@ -26,12 +19,8 @@ def main():
     report = json.load(open(os.path.join(ws, "reports", "dual_mapper.json")))
     accuracy = json.load(open(os.path.join(ws, "reports",
                                            "unified_accuracy.json")))
-    true_offset, true_tbs = truth(dataset)
-    d = report["T_BS_cam2"]["data"]
-    est = [d[4 * r:4 * r + 4] for r in range(4)]
-    dt = math.sqrt(sum((true_tbs[r][3] - est[r][3]) ** 2 for r in range(3)))
-    trace = sum(true_tbs[k][r] * est[k][r] for r in range(3) for k in range(3))
-    dr = math.degrees(math.acos(max(-1.0, min(1.0, (trace - 1) / 2))))
+    true_offset, true_tbs = read_truth(dataset)
+    dt, dr = extrinsic_error(true_tbs, matrix_from_report(report["T_BS_cam2"]))
     print("unified model: %d of %d documentation images in %d model(s), "
           "camera RMSE %.1f mm (SE3 to the truth, extent %.2f m)" % (
               report["num_registered"], report["num_images"],

@@ -36,8 +36,9 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from benchmark_util import (offset_prior, parse_survey_arguments,  # noqa
-                            run, simulate_survey, survey_argument_parser)
+from benchmark_util import (map_localization_once, offset_prior,  # noqa
+                            parse_survey_arguments, run,
+                            survey_argument_parser, surveys)
 
 MODES = {
     "guided": [],
@@ -139,24 +140,17 @@ def main():
     modes = args.modes.split(",") + [
         "guided_dt%g" % float(e) for e in args.offset_errors_s.split(",") if e]
     results = []
-    for scene in args.scenes.split(","):
-        for seed in [int(s) for s in args.seeds.split(",")]:
-            tag = "%s_%s_%d%s" % (args.preset, scene, seed, args.tag_suffix)
-            dataset = os.path.join(dataset_root, tag)
-            log = os.path.join(args.output_path, tag + ".log")
-            print("== %s" % tag, flush=True)
-            simulate_survey(dcslam, args, scene, seed, dataset, log)
-            base = os.path.join(args.output_path, tag + "_localization")
-            if not os.path.exists(os.path.join(base, "database.db")):
-                run([dcslam, "localization_mapper", "--dataset_path", dataset,
-                     "--workspace_path", base, "--overwrite", "1"], log)
-            for mode in modes:
-                workspace = os.path.join(args.output_path, tag + "_" + mode)
-                wall, report, scores = map_documentation(
-                    args, dcslam, dataset, base, workspace, mode, log)
-                results.append(summarize(tag, scene, seed, mode, wall, report,
-                                         scores))
-                print_table(results[-1:])
+    for scene, seed, tag, dataset, log in surveys(args, dcslam,
+                                                  dataset_root):
+        base = os.path.join(args.output_path, tag + "_localization")
+        map_localization_once(dcslam, dataset, base, log)
+        for mode in modes:
+            workspace = os.path.join(args.output_path, tag + "_" + mode)
+            wall, report, scores = map_documentation(
+                args, dcslam, dataset, base, workspace, mode, log)
+            results.append(summarize(tag, scene, seed, mode, wall, report,
+                                     scores))
+            print_table(results[-1:])
     with open(os.path.join(args.output_path, "summary.json"), "w") as f:
         json.dump(results, f, indent=2)
     print_table(results)

@@ -36,7 +36,6 @@ Example (from the repository root, after scripts/build.sh):
 """
 import argparse
 import json
-import math
 import os
 import shutil
 import sys
@@ -45,43 +44,15 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "simulator"))
-from benchmark_util import (offset_prior, parse_survey_arguments,  # noqa
-                            run, simulate_survey, survey_argument_parser)
+from benchmark_util import (extrinsic_error, map_localization_once,  # noqa
+                            matrix_from_report, offset_prior,
+                            parse_survey_arguments, read_truth, run,
+                            survey_argument_parser, surveys)
 
 CONFIGS = {
     "off": ["--DualBundleAdjuster.refine_trajectory", "0"],
     "on": ["--DualBundleAdjuster.refine_trajectory", "1"],
 }
-
-
-def read_truth(dataset):
-    """time_offset_s and the T_BS_cam2 rows of groundtruth/truth.yaml."""
-    path = os.path.join(dataset, "groundtruth", "truth.yaml")
-    with open(path) as f:
-        text = f.read()
-    offset = None
-    for line in text.splitlines():
-        if line.startswith("time_offset_s:"):
-            offset = float(line.split(":")[1])
-    block = text[text.index("T_BS_cam2:"):]
-    data = block[block.index("[") + 1:block.index("]")]
-    values = [float(v) for v in data.replace("\n", " ").split(",")]
-    matrix = [values[4 * r:4 * r + 4] for r in range(4)]
-    return offset, matrix
-
-
-def matrix_from_report(node):
-    d = node["data"]
-    return [d[4 * r:4 * r + 4] for r in range(4)]
-
-
-def extrinsic_error(truth, estimate):
-    """Translation (m) and rotation (deg) of truth^-1 * estimate."""
-    dt = math.sqrt(sum((truth[r][3] - estimate[r][3]) ** 2 for r in range(3)))
-    # trace(R_t^T R_e)
-    trace = sum(truth[k][r] * estimate[k][r] for r in range(3) for k in range(3))
-    angle = math.degrees(math.acos(max(-1.0, min(1.0, (trace - 1) / 2))))
-    return dt, angle
 
 
 def score_model(dcslam, dataset, workspace, log):
@@ -92,18 +63,6 @@ def score_model(dcslam, dataset, workspace, log):
          "--Comparison.estimate_scale", "0", "--output_path", output], log)
     with open(output) as f:
         return json.load(f)
-
-
-def map_localization(dcslam, dataset, base, log):
-    """Stereo SLAM once per survey; returns its wall time (s)."""
-    report_path = os.path.join(base, "reports", "localization_mapper.json")
-    if not os.path.exists(report_path):
-        if os.path.exists(base):
-            shutil.rmtree(base)
-        run([dcslam, "localization_mapper", "--dataset_path", dataset,
-             "--workspace_path", base], log)
-    with open(report_path) as f:
-        return json.load(f)["wall_time_s"]
 
 
 def run_config(args, dcslam, dataset, base, workspace, extra, log):
@@ -195,39 +154,32 @@ def main():
     args, dcslam, dataset_root = parse_survey_arguments(parser)
     errors = [0.0] + [float(e) for e in args.offset_errors_s.split(",") if e]
     results = []
-    for scene in args.scenes.split(","):
-        for seed in [int(s) for s in args.seeds.split(",")]:
-            tag = "%s_%s_%d%s" % (args.preset, scene, seed, args.tag_suffix)
-            dataset = os.path.join(dataset_root, tag)
-            log = os.path.join(args.output_path, tag + ".log")
-            print("== %s" % tag, flush=True)
-            simulate_survey(dcslam, args, scene, seed, dataset, log)
-            truth_offset, truth_tbs = read_truth(dataset)
-            base = os.path.join(args.output_path, tag + "_localization")
-            localization_s = map_localization(dcslam, dataset, base, log)
-            colmap_s = None
-            if args.colmap:
-                colmap_s = colmap_time(args, dataset, os.path.join(
-                    args.output_path, tag + "_colmap"), log)
-            for error in errors:
-                for config in args.configs.split(","):
-                    extra = list(CONFIGS[config])
-                    name = config
-                    if error:
-                        name += "_dt%g" % error
-                        extra += ["--Documentation.time_offset_s",
-                                  repr(offset_prior(dataset) + error)]
-                    workspace = os.path.join(args.output_path,
-                                             tag + "_" + name)
-                    wall, report, score = run_config(args, dcslam, dataset,
-                                                     base, workspace, extra,
-                                                     log)
-                    wall += localization_s
-                    results.append(summarize(tag, name, wall, report, score,
-                                             truth_offset, truth_tbs,
-                                             colmap_s))
-                    print_table(results[-1:])
-                    sys.stdout.flush()
+    for _, _, tag, dataset, log in surveys(args, dcslam, dataset_root):
+        truth_offset, truth_tbs = read_truth(dataset)
+        base = os.path.join(args.output_path, tag + "_localization")
+        localization_s = map_localization_once(dcslam, dataset, base, log)
+        colmap_s = None
+        if args.colmap:
+            colmap_s = colmap_time(args, dataset, os.path.join(
+                args.output_path, tag + "_colmap"), log)
+        for error in errors:
+            for config in args.configs.split(","):
+                extra = list(CONFIGS[config])
+                name = config
+                if error:
+                    name += "_dt%g" % error
+                    extra += ["--Documentation.time_offset_s",
+                              repr(offset_prior(dataset) + error)]
+                workspace = os.path.join(args.output_path,
+                                         tag + "_" + name)
+                wall, report, score = run_config(args, dcslam, dataset, base,
+                                                 workspace, extra, log)
+                wall += localization_s
+                results.append(summarize(tag, name, wall, report, score,
+                                         truth_offset, truth_tbs,
+                                         colmap_s))
+                print_table(results[-1:])
+                sys.stdout.flush()
     print()
     print_table(results)
     with open(os.path.join(args.output_path, "summary.json"), "w") as f:
