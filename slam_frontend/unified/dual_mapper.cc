@@ -1,11 +1,9 @@
 #include "slam_frontend/unified/dual_mapper.h"
 
-#include "colmap_ext/scene/reconstruction_io.h"
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
 #include "colmap_ext/util/timer.h"
-#include "importers/dataset/dataset.h"
 #include "slam_frontend/documentation/documentation_output.h"
 #include "slam_frontend/localization/localization_output.h"
 #include "slam_frontend/unified/unified_output.h"
@@ -20,7 +18,9 @@ Json RunStage(const Workspace& workspace, const std::string& name, Fn&& fn,
   DCSLAM_LOG(INFO) << "dual_mapper: " << name;
   const Timer timer;
   Json report = fn();
-  (*timings)[name + "_s"] = timer.ElapsedSeconds();
+  const double wall_s = timer.ElapsedSeconds();
+  (*timings)[name + "_s"] = wall_s;
+  if (!report.contains("wall_time_s")) report["wall_time_s"] = wall_s;
   workspace.WriteReport(name, report, nullptr);
   return report;
 }
@@ -115,19 +115,13 @@ Json RunDualMapper(const Workspace& workspace, const std::string& dataset_path,
                                      options.documentation);
       },
       &timings);
+  UnifiedInputs inputs = LoadStageInputs(workspace, dataset_path);
+  Reconstruction model;
   RunStage(
       workspace, "fragment_aligner",
-      [&] {
-        return RunFragmentAlignerStage(workspace, dataset_path,
-                                       options.aligner);
-      },
+      [&] { return AlignModel(workspace, options.aligner, &inputs, &model); },
       &timings);
 
-  DatasetOptions dataset_options;
-  dataset_options.require_documentation = true;
-  const UnifiedInputs inputs =
-      LoadUnifiedInputs(workspace, LoadDataset(dataset_path, dataset_options));
-  Reconstruction model = ReadModel(AlignedModelDir(workspace));
   FragmentLinkerStageOptions linker = options.linker;
   DualBundleResult adjusted;
   Json rounds = Json::Array();

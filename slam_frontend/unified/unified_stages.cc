@@ -14,14 +14,6 @@
 namespace dcslam {
 namespace {
 
-Dataset LoadDocumentationDataset(const Workspace& workspace,
-                                 const std::string& dataset_path) {
-  workspace.CheckOutsideDataset(dataset_path);
-  DatasetOptions options;
-  options.require_documentation = true;
-  return LoadDataset(dataset_path, options);
-}
-
 Json WarningsJson(const std::vector<std::string>& warnings) {
   Json json = Json::Array();
   for (const std::string& w : warnings) {
@@ -156,31 +148,48 @@ std::string LinkedModelDir(const Workspace& workspace) {
   return JoinPaths(workspace.path(), "unified", "linked");
 }
 
+UnifiedInputs LoadStageInputs(const Workspace& workspace,
+                              const std::string& dataset_path) {
+  workspace.CheckOutsideDataset(dataset_path);
+  DatasetOptions options;
+  options.require_documentation = true;
+  return LoadUnifiedInputs(workspace, LoadDataset(dataset_path, options));
+}
+
+Json AlignModel(const Workspace& workspace,
+                const FragmentAlignerOptions& options, UnifiedInputs* inputs,
+                Reconstruction* model) {
+  options.Check();
+  const std::map<int64_t, Reconstruction> fragments =
+      LoadFragmentModels(workspace, *inputs);
+  AlignedModel aligned = AlignFragments(
+      fragments, *inputs, UntrackedKeypoints(workspace, *inputs), options);
+  for (const FragmentAlignment& f : aligned.fragments) {
+    if (f.method == "unplaced") {
+      inputs->warnings.push_back("fragment " + std::to_string(f.fragment_id) +
+                                 " has no image with a trajectory pose: left "
+                                 "out");
+    }
+  }
+  WriteModelReplacing(aligned.model, AlignedModelDir(workspace));
+  Json report = aligned.ToJson();
+  report["output_path"] = AlignedModelDir(workspace);
+  report["time_offset_prior_s"] = inputs->priors.time_offset_ns * 1e-9;
+  report["warnings"] = WarningsJson(inputs->warnings);
+  *model = std::move(aligned.model);
+  return report;
+}
+
 Json RunFragmentAlignerStage(const Workspace& workspace,
                              const std::string& dataset_path,
                              const FragmentAlignerOptions& options) {
   options.Check();
   const Timer timer;
   workspace.ClaimOutputs("fragment_aligner", FragmentAlignerOutputs());
-  const Dataset dataset = LoadDocumentationDataset(workspace, dataset_path);
-  UnifiedInputs inputs = LoadUnifiedInputs(workspace, dataset);
-  const std::map<int64_t, Reconstruction> fragments =
-      LoadFragmentModels(workspace, inputs);
-  const AlignedModel aligned = AlignFragments(
-      fragments, inputs, UntrackedKeypoints(workspace, inputs), options);
-  for (const FragmentAlignment& f : aligned.fragments) {
-    if (f.method == "unplaced") {
-      inputs.warnings.push_back("fragment " + std::to_string(f.fragment_id) +
-                                " has no image with a trajectory pose: left "
-                                "out");
-    }
-  }
-  WriteModelReplacing(aligned.model, AlignedModelDir(workspace));
-  Json report = aligned.ToJson();
-  report["output_path"] = AlignedModelDir(workspace);
-  report["time_offset_prior_s"] = inputs.priors.time_offset_ns * 1e-9;
+  UnifiedInputs inputs = LoadStageInputs(workspace, dataset_path);
+  Reconstruction model;
+  Json report = AlignModel(workspace, options, &inputs, &model);
   report["wall_time_s"] = timer.ElapsedSeconds();
-  report["warnings"] = WarningsJson(inputs.warnings);
   return report;
 }
 
@@ -214,8 +223,7 @@ Json RunFragmentLinkerStage(const Workspace& workspace,
   options.Check();
   const Timer timer;
   workspace.ClaimOutputs("fragment_linker", FragmentLinkerOutputs());
-  const Dataset dataset = LoadDocumentationDataset(workspace, dataset_path);
-  const UnifiedInputs inputs = LoadUnifiedInputs(workspace, dataset);
+  const UnifiedInputs inputs = LoadStageInputs(workspace, dataset_path);
   Reconstruction model =
       ReadStageModel(AlignedModelDir(workspace), "fragment_aligner");
   Json report = LinkModel(workspace, inputs, options, &model);
@@ -298,8 +306,7 @@ Json RunDualBundleAdjusterStage(const Workspace& workspace,
   options.Check();
   const Timer timer;
   workspace.ClaimOutputs("dual_bundle_adjuster", DualBundleAdjusterOutputs());
-  const Dataset dataset = LoadDocumentationDataset(workspace, dataset_path);
-  const UnifiedInputs inputs = LoadUnifiedInputs(workspace, dataset);
+  const UnifiedInputs inputs = LoadStageInputs(workspace, dataset_path);
   Reconstruction model =
       ReadStageModel(LinkedModelDir(workspace), "fragment_linker");
   const DualBundleResult result =

@@ -54,6 +54,17 @@ std::string LinkedModelDir(const Workspace& workspace);
 // trajectory (TUM, world_from_cam0).
 std::string RefinedTrajectoryPath(const Workspace& workspace);
 
+// The workspace's inputs for a unified stage, with cam2/sensor.yaml of the
+// dataset (which must not hold the workspace).
+UnifiedInputs LoadStageInputs(const Workspace& workspace,
+                              const std::string& dataset_path);
+
+// Aligns the workspace's fragments into *model and writes unified/aligned/;
+// warnings are added to inputs. Returns the report.
+Json AlignModel(const Workspace& workspace,
+                const FragmentAlignerOptions& options, UnifiedInputs* inputs,
+                Reconstruction* model);
+
 Json RunFragmentAlignerStage(const Workspace& workspace,
                              const std::string& dataset_path,
                              const FragmentAlignerOptions& options);
