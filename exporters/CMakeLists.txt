@@ -1,1 +1,3 @@
 add_subdirectory(workspace)
+add_subdirectory(ply)
+add_subdirectory(plot)
