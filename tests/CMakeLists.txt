@@ -70,3 +70,10 @@ dcslam_add_test(NAME dual_mapper_test SRCS dual_mapper_test.cc
                 ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY}
                             DCSLAM_TINY_DUAL_WORKSPACE=${DCSLAM_TINY_DUAL_WORKSPACE}
                             DCSLAM_BINARY=$<TARGET_FILE:dcslam>)
+dcslam_add_test(NAME gcp_evaluator_test SRCS gcp_evaluator_test.cc
+                DEPS dcslam_gcp_evaluator dcslam_ply dcslam_dataset
+                     dcslam_reconstruction dcslam_geometry dcslam_util
+                     yaml-cpp ${OpenCV_LIBS}
+                LABELS integration TIMEOUT 600 FIXTURES_REQUIRED tiny_dual
+                ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY}
+                            DCSLAM_TINY_DUAL_WORKSPACE=${DCSLAM_TINY_DUAL_WORKSPACE})

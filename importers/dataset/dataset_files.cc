@@ -112,7 +112,7 @@ std::vector<GroundControlPoint> ReadGcpCsv(const std::string& path) {
 void WriteGcpCsv(const std::string& path,
                  const std::vector<GroundControlPoint>& gcps) {
   std::ostringstream ss;
-  ss << std::setprecision(10) << "tag_id,x,y,z,sigma\n";
+  ss << std::setprecision(12) << "tag_id,x,y,z,sigma\n";
   for (const GroundControlPoint& g : gcps) {
     ss << g.tag_id << "," << g.xyz.x() << "," << g.xyz.y() << "," << g.xyz.z()
        << "," << g.sigma << "\n";

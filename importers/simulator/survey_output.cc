@@ -202,7 +202,17 @@ void SurveyOutput::WriteTruth(const SurveyOptions& o,
     g.sigma = o.scene.tags.gcp_sigma_m;
     gcps.push_back(g);
   }
-  if (!gcps.empty()) WriteGcpCsv(JoinPaths(path_, "gcp.csv"), gcps);
+  if (!gcps.empty()) {
+    WriteGcpCsv(JoinPaths(path_, "gcp.csv"), gcps);
+    // The exact centres in the same format, to evaluate without the
+    // survey noise.
+    std::vector<GroundControlPoint> exact = gcps;
+    for (size_t k = 0; k < exact.size(); ++k) {
+      exact[k].xyz = truth.scene->tags()[k].center;
+      exact[k].sigma = 0.0;
+    }
+    WriteGcpCsv(JoinPaths(gt, "gcp_true.csv"), exact);
+  }
   WriteFileAtomic(JoinPaths(gt, "truth.yaml"), TruthYaml(o, truth));
 }
 

@@ -34,6 +34,7 @@ int RunDualBundleAdjusterCommand(int argc, char** argv);
 int RunDualMapperCommand(int argc, char** argv);
 int RunFragmentAlignerCommand(int argc, char** argv);
 int RunFragmentLinkerCommand(int argc, char** argv);
+int RunGcpEvaluatorCommand(int argc, char** argv);
 int RunLocalizationMapperCommand(int argc, char** argv);
 int RunModelAnalyzer(int argc, char** argv);
 int RunModelComparer(int argc, char** argv);

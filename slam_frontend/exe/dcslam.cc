@@ -33,6 +33,8 @@ const std::vector<Command>& Commands() {
        "place the documentation fragments in the localization world frame"},
       {"fragment_linker", dcslam::RunFragmentLinkerCommand,
        "merge the landmarks the aligned fragments share"},
+      {"gcp_evaluator", dcslam::RunGcpEvaluatorCommand,
+       "accuracy from AprilTag ground control points: mesh, distances"},
       {"localization_mapper", dcslam::RunLocalizationMapperCommand,
        "stereo SLAM on the localization camera: trajectory, keyframe model"},
       {"model_analyzer", dcslam::RunModelAnalyzer,
