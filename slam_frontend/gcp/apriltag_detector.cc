@@ -230,7 +230,8 @@ std::vector<AprilTagDetection> AprilTagDetector::Detect(
     return {};
   }
   // With quad_decimate 1 and quad_sigma != 0, libapriltag blurs the input
-  // buffer in place; work on a copy then so that gray8 stays untouched.
+  // buffer in place; work on a copy then so that gray8 stays untouched
+  // (the edge re-fit below reads the unblurred gray8).
   const bool blurs_in_place =
       impl_->options.quad_decimate == 1.0 && impl_->options.quad_sigma != 0.0;
   const cv::Mat input = blurs_in_place ? gray8.clone() : gray8;
@@ -254,9 +255,10 @@ std::vector<AprilTagDetection> AprilTagDetector::Detect(
       detection.center = ToColmap(det->c);
       for (int k = 0; k < 4; ++k) detection.corners[k] = ToColmap(det->p[k]);
       if (impl_->options.subpixel_refine &&
-          RefineAprilTagCorners(input, impl_->family->width_at_border,
-                                impl_->family->reversed_border,
-                                &detection.corners)) {
+          RefineAprilTagCorners(
+              gray8, impl_->family->width_at_border,
+              impl_->family->reversed_border, &detection.corners,
+              impl_->options.srgb_input ? &SrgbToLinearTable() : nullptr)) {
         detection.subpixel_refined = true;
         detection.center = QuadCenter(detection.corners);
       }

@@ -52,6 +52,10 @@ struct AprilTagDetectorOptions {
   // the test renders, mean / max corner error 0.002 / 0.03 px instead of
   // libapriltag's 0.07 / 0.28 px; falls back to libapriltag's corners.
   bool subpixel_refine = true;
+  // The re-fit locates edges in linear light, decoding the image as sRGB
+  // (as cameras' JPEGs and the simulator's images are encoded). Off: in
+  // grey levels, for linear images.
+  bool srgb_input = true;
   double decode_sharpening = 0.25;
   // Corrected bits accepted, in [0, 2]. The decode table grows with it;
   // families whose table would exceed 256 MiB are refused (e.g. the 48-52

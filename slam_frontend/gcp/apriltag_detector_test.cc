@@ -139,6 +139,9 @@ TEST(AprilTagDetector, PixelConventionMeasured) {
       options.subpixel_refine = false;
       RenderOptions render;
       render.blur_sigma = blur;
+      // Linear levels: the exact reference for libapriltag's own fit, whose
+      // edges sRGB encoding would move (SrgbEdgesAreLocatedInLinearLight).
+      render.srgb = false;
       TrialOptions trials;
       trials.count = 30;
       trials.seed = 7;
@@ -160,20 +163,26 @@ TEST(AprilTagDetector, PixelConventionMeasured) {
   options.subpixel_refine = false;
   TrialOptions trials;
   trials.count = 30;
-  RandomTrials(options, RenderOptions(), trials)
+  RenderOptions linear;
+  linear.srgb = false;
+  RandomTrials(options, linear, trials)
       .Print("libapriltag, decimate 2, no refine_edges");
 }
 
-// Default options: ids exact, corners and centre within 0.15 px.
+// Default options on sRGB renders: ids exact, corners and centre within
+// 0.15 px (0.3 px with strong noise).
 TEST(AprilTagDetector, CornerAccuracy) {
   struct Case {
     const char* label;
-    double blur, noise, perspective;
+    double blur, noise, perspective, max_mean, max_error;
   };
-  for (const Case& c :
-       {Case{"sharp", 0.0, 0.0, 0.08}, Case{"blur 0.8", 0.8, 0.0, 0.08},
-        Case{"blur 1.2 + noise 4", 1.2, 4.0, 0.08},
-        Case{"perspective 0.15 + blur 0.6 + noise 2", 0.6, 2.0, 0.15}}) {
+  // sRGB renders (as cameras). Decoding to linear light amplifies the
+  // bright side's noise ~2x, hence the looser bounds with noise 4.
+  for (const Case& c : {Case{"sharp", 0.0, 0.0, 0.08, 0.05, 0.15},
+                        Case{"blur 0.8", 0.8, 0.0, 0.08, 0.05, 0.15},
+                        Case{"blur 1.2 + noise 4", 1.2, 4.0, 0.08, 0.1, 0.3},
+                        Case{"perspective 0.15 + blur 0.6 + noise 2", 0.6, 2.0,
+                             0.15, 0.05, 0.15}}) {
     RenderOptions render;
     render.blur_sigma = c.blur;
     render.noise_sigma = c.noise;
@@ -186,10 +195,40 @@ TEST(AprilTagDetector, CornerAccuracy) {
     stats.Print(c.label);
     EXPECT_EQ(stats.missed, 0) << c.label;
     EXPECT_EQ(stats.unrefined, 0) << c.label;
-    EXPECT_LT(stats.Mean(), 0.05) << c.label;
-    EXPECT_LT(stats.Max(), 0.15) << c.label;
+    EXPECT_LT(stats.Mean(), c.max_mean) << c.label;
+    EXPECT_LT(stats.Max(), c.max_error) << c.label;
     EXPECT_LT(stats.max_center_error, 0.15) << c.label;
   }
+}
+
+// Cameras blur in linear light and then encode as sRGB, which moves edges
+// in grey levels towards the dark side: tags look smaller. The re-fit
+// decodes sRGB first (srgb_input, the default).
+TEST(AprilTagDetector, SrgbEdgesAreLocatedInLinearLight) {
+  auto mean_radial = [](const ErrorStats& stats) {
+    double sum = 0;
+    for (double r : stats.radial_errors) sum += r;
+    return sum / std::max<size_t>(1, stats.radial_errors.size());
+  };
+  RenderOptions render;  // sRGB-encoded, as a camera.
+  render.blur_sigma = 1.2;
+  TrialOptions trials;
+  trials.count = 30;
+  trials.seed = 5;
+  AprilTagDetectorOptions options;
+  const ErrorStats srgb = RandomTrials(options, render, trials);
+  srgb.Print("sRGB render, blur 1.2, srgb_input 1");
+  EXPECT_EQ(srgb.unrefined, 0);
+  EXPECT_LT(std::abs(mean_radial(srgb)), 0.03);
+  EXPECT_LT(srgb.Mean(), 0.06);
+  options.srgb_input = false;
+  const ErrorStats grey = RandomTrials(options, render, trials);
+  grey.Print("sRGB render, blur 1.2, srgb_input 0");
+  EXPECT_LT(mean_radial(grey), -0.1);  // Inward: the tag shrinks.
+  render.srgb = false;
+  const ErrorStats linear = RandomTrials(options, render, trials);
+  linear.Print("linear render, blur 1.2, srgb_input 0");
+  EXPECT_LT(std::abs(mean_radial(linear)), 0.03);
 }
 
 // Corner k is AprilTagCornersInBitmap()[k] whatever the in-plane rotation.
@@ -402,7 +441,8 @@ TEST(AprilTagDetector, LargeImageWithSeveralTags) {
     for (size_t i = 0; i < ids.size(); ++i) {
       EXPECT_EQ(detections[i].id, sorted_ids[i]);
     }
-    EXPECT_LT(stats.Max(), subpixel ? 0.15 : 0.5);
+    // libapriltag's own corners carry the sRGB edge shift (~0.7 px here).
+    EXPECT_LT(stats.Max(), subpixel ? 0.15 : 1.0);
   }
 }
 
@@ -428,6 +468,7 @@ TEST(AprilTagDetector, RoiAndInputUntouched) {
   ASSERT_EQ(from_roi.size(), 1u);
   ASSERT_EQ(from_copy.size(), 1u);
   for (int k = 0; k < 4; ++k) {
+    EXPECT_TRUE(from_roi[0].subpixel_refined);
     EXPECT_EQ(from_roi[0].corners[k], from_copy[0].corners[k]);
     const Eigen::Vector2d truth =
         ApplyHomography(tag.image_from_bitmap,

@@ -24,10 +24,17 @@ struct Line {
   Eigen::Vector2d normal;  // Unit; the line is normal.dot(x - point) = 0.
 };
 
+// The image and the grey-level mapping it is sampled through.
+struct Samples {
+  const cv::Mat& image;
+  const std::array<double, 256>* to_linear;
+};
+
 // Bilinear interpolation at COLMAP coordinates (pixel (r, c) has its centre
 // at (c + 0.5, r + 0.5)); false where a neighbour is missing.
-bool Interpolate(const cv::Mat& image, const Eigen::Vector2d& p,
+bool Interpolate(const Samples& samples, const Eigen::Vector2d& p,
                  double* value) {
+  const cv::Mat& image = samples.image;
   const double x = p.x() - 0.5, y = p.y() - 0.5;
   const int x0 = static_cast<int>(std::floor(x));
   const int y0 = static_cast<int>(std::floor(y));
@@ -37,35 +44,53 @@ bool Interpolate(const cv::Mat& image, const Eigen::Vector2d& p,
   const double fx = x - x0, fy = y - y0;
   const uint8_t* row0 = image.ptr<uint8_t>(y0);
   const uint8_t* row1 = image.ptr<uint8_t>(y0 + 1);
-  *value = (1 - fy) * ((1 - fx) * row0[x0] + fx * row0[x0 + 1]) +
-           fy * ((1 - fx) * row1[x0] + fx * row1[x0 + 1]);
+  auto level = [&](uint8_t v) {
+    return samples.to_linear ? (*samples.to_linear)[v] : double(v);
+  };
+  *value = (1 - fy) * ((1 - fx) * level(row0[x0]) + fx * level(row0[x0 + 1])) +
+           fy * ((1 - fx) * level(row1[x0]) + fx * level(row1[x0 + 1]));
   return true;
 }
 
 // Signed distance along `outward` from `base` to the edge: the centroid of
-// the profile's derivative in the direction `rise` (+1: brighter outward).
-bool EdgeOffset(const cv::Mat& image, const Eigen::Vector2d& base,
+// the profile's derivative in the direction `rise` (+1: brighter outward),
+// recomputed within 3 spreads of the first centroid so that noise far from
+// the edge (stronger on the bright side after sRGB decoding) does not pull.
+bool EdgeOffset(const Samples& image, const Eigen::Vector2d& base,
                 const Eigen::Vector2d& outward, double rise, double range,
                 double* offset) {
   double previous = 0;
   if (!Interpolate(image, base - range * outward, &previous)) return false;
-  double weight_sum = 0, moment = 0;
+  std::vector<std::pair<double, double>> samples;  // (position, derivative)
   for (double n = -range + kProfileStep; n <= range + 1e-9; n += kProfileStep) {
     double value = 0;
     if (!Interpolate(image, base + n * outward, &value)) return false;
     const double derivative = rise * (value - previous);
     previous = value;
     if (derivative <= 0) continue;  // Noise or a neighbouring edge.
-    weight_sum += derivative;
-    moment += derivative * (n - 0.5 * kProfileStep);
+    samples.emplace_back(n - 0.5 * kProfileStep, derivative);
   }
-  if (weight_sum < kMinContrast) return false;
-  *offset = moment / weight_sum;
+  double center = 0, bound = 2 * range;
+  for (int pass = 0; pass < 2; ++pass) {
+    double weight_sum = 0, moment = 0, second = 0;
+    for (const auto& [n, d] : samples) {
+      if (std::abs(n - center) > bound) continue;
+      weight_sum += d;
+      moment += d * n;
+      second += d * n * n;
+    }
+    if (weight_sum < kMinContrast) return false;
+    center = moment / weight_sum;
+    const double spread =
+        std::sqrt(std::max(0.0, second / weight_sum - center * center));
+    bound = std::max(3.0 * spread, 1.0);
+  }
+  *offset = center;
   return true;
 }
 
 // Total least squares line through edge points sampled from a to b.
-bool FitEdge(const cv::Mat& image, const Eigen::Vector2d& a,
+bool FitEdge(const Samples& image, const Eigen::Vector2d& a,
              const Eigen::Vector2d& b, const Eigen::Vector2d& center,
              double rise, double range, Line* line) {
   const double length = (b - a).norm();
@@ -114,7 +139,7 @@ bool Intersect(const Line& l0, const Line& l1, Eigen::Vector2d* point) {
 }
 
 // One refinement pass; false if any edge or corner fails.
-bool RefineOnce(const cv::Mat& gray8, int width_at_border, double rise,
+bool RefineOnce(const Samples& gray8, int width_at_border, double rise,
                 std::array<Eigen::Vector2d, 4>* corners) {
   const std::array<Eigen::Vector2d, 4>& c = *corners;
   double min_side = (c[1] - c[0]).norm();
@@ -145,7 +170,8 @@ bool RefineOnce(const cv::Mat& gray8, int width_at_border, double rise,
 
 bool RefineAprilTagCorners(const cv::Mat& gray8, int width_at_border,
                            bool reversed_border,
-                           std::array<Eigen::Vector2d, 4>* corners) {
+                           std::array<Eigen::Vector2d, 4>* corners,
+                           const std::array<double, 256>* to_linear) {
   if (gray8.empty() || gray8.type() != CV_8UC1 || width_at_border <= 0) {
     return false;
   }
@@ -154,10 +180,25 @@ bool RefineAprilTagCorners(const cv::Mat& gray8, int width_at_border,
   std::array<Eigen::Vector2d, 4> refined = *corners;
   // The second pass re-centres the profiles on the refined edges.
   for (int pass = 0; pass < 2; ++pass) {
-    if (!RefineOnce(gray8, width_at_border, rise, &refined)) return false;
+    if (!RefineOnce({gray8, to_linear}, width_at_border, rise, &refined)) {
+      return false;
+    }
   }
   *corners = refined;
   return true;
+}
+
+const std::array<double, 256>& SrgbToLinearTable() {
+  static const std::array<double, 256> table = [] {
+    std::array<double, 256> t;
+    for (int v = 0; v < 256; ++v) {
+      const double c = v / 255.0;
+      t[v] = 255.0 *
+             (c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    }
+    return t;
+  }();
+  return table;
 }
 
 Eigen::Vector2d QuadCenter(const std::array<Eigen::Vector2d, 4>& corners) {

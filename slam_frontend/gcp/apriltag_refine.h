@@ -20,9 +20,19 @@ namespace dcslam {
 // inside (reversed-border families). Returns false and leaves `corners`
 // untouched if an edge is too short, too faint or the corners would move by
 // more than the search range.
+//
+// `to_linear` (256 entries, or nullptr for the identity) maps grey levels
+// to linear light before sampling. Cameras blur in linear light and then
+// encode (sRGB), which moves the derivative's centroid towards the dark
+// side: on the simulator's blurred sRGB images tags came out 0.6% small
+// (0.36 px per corner) without it.
 bool RefineAprilTagCorners(const cv::Mat& gray8, int width_at_border,
                            bool reversed_border,
-                           std::array<Eigen::Vector2d, 4>* corners);
+                           std::array<Eigen::Vector2d, 4>* corners,
+                           const std::array<double, 256>* to_linear = nullptr);
+
+// sRGB decoding scaled to [0, 255]: grey level -> linear light.
+const std::array<double, 256>& SrgbToLinearTable();
 
 // Intersection of the quadrilateral's diagonals 0-2 and 1-3: the image of
 // the square's centre under any homography.

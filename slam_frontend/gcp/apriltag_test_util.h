@@ -34,8 +34,23 @@ struct RenderOptions {
   double white = 230;
   double blur_sigma = 0.0;   // Gaussian, pixels.
   double noise_sigma = 0.0;  // Grey levels.
+  // As a camera: the levels above are sRGB-encoded; area sampling and blur
+  // happen in linear light, then the image is encoded. Off: linear levels.
+  bool srgb = true;
   uint64_t seed = 1;
 };
+
+// sRGB encoding / decoding on [0, 255].
+inline double SrgbToLinear(double v) {
+  const double c = v / 255.0;
+  return 255.0 *
+         (c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+}
+inline double LinearToSrgb(double v) {
+  const double c = std::clamp(v / 255.0, 0.0, 1.0);
+  return 255.0 *
+         (c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
+}
 
 inline Eigen::Vector2d ApplyHomography(const Eigen::Matrix3d& h,
                                        const Eigen::Vector2d& p) {
@@ -105,10 +120,21 @@ inline void RenderTag(const TagPlacement& tag, const RenderOptions& options,
 inline cv::Mat Render(int width, int height,
                       const std::vector<TagPlacement>& tags,
                       const RenderOptions& options) {
-  cv::Mat image(height, width, CV_64FC1, cv::Scalar(options.background));
-  for (const TagPlacement& tag : tags) RenderTag(tag, options, &image);
+  RenderOptions linear = options;
+  if (options.srgb) {
+    linear.background = SrgbToLinear(options.background);
+    linear.black = SrgbToLinear(options.black);
+    linear.white = SrgbToLinear(options.white);
+  }
+  cv::Mat image(height, width, CV_64FC1, cv::Scalar(linear.background));
+  for (const TagPlacement& tag : tags) RenderTag(tag, linear, &image);
   if (options.blur_sigma > 0) {
     cv::GaussianBlur(image, image, cv::Size(0, 0), options.blur_sigma);
+  }
+  if (options.srgb) {
+    for (auto it = image.begin<double>(); it != image.end<double>(); ++it) {
+      *it = LinearToSrgb(*it);
+    }
   }
   if (options.noise_sigma > 0) {
     std::mt19937_64 rng(options.seed);
@@ -171,6 +197,8 @@ inline const AprilTagDetection* FindId(
 // Corner and centre errors of detections against the rendered truth.
 struct ErrorStats {
   std::vector<double> corner_errors;
+  // Corner error along the direction from the centre (> 0: outward).
+  std::vector<double> radial_errors;
   Eigen::Vector2d offset_sum = Eigen::Vector2d::Zero();  // Raw - truth.
   double max_center_error = 0;
   double min_margin = 1e9;
@@ -198,6 +226,12 @@ struct ErrorStats {
     const Eigen::Vector2d center =
         ApplyHomography(tag.image_from_bitmap,
                         Eigen::Vector2d::Constant(0.5 * tag.bitmap.cols));
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector2d truth =
+          ApplyHomography(tag.image_from_bitmap, bitmap_corners[k]);
+      radial_errors.push_back(
+          (det->corners[k] - truth).dot((truth - center).normalized()));
+    }
     max_center_error =
         std::max(max_center_error, (det->center - center).norm());
     min_margin = std::min(min_margin, det->decision_margin);
