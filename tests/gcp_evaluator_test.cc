@@ -150,15 +150,20 @@ TEST_F(GcpEvaluatorTest, TruePosesBackProjectWithin5mm) {
       DetectTagsInModel(model, survey_, options.detector, 2, &warnings);
   EXPECT_TRUE(warnings.empty());
   const SurfaceMesh mesh = FitModelSurface(model, "aligned", options);
-  const std::vector<TagEstimate> tags =
-      LocalizeTags(model, detections, mesh, options.localizer);
-  ASSERT_EQ(tags.size(), true_tags_.size());
-  for (const TagEstimate& t : tags) {
-    ASSERT_TRUE(t.usable) << t.tag_id;
-    const double err = (t.center - true_tags_.at(t.tag_id)).norm();
-    EXPECT_LT(err, 0.005) << "tag " << t.tag_id;
-    EXPECT_LT(t.spread_rms, 0.005) << "tag " << t.tag_id;
-    EXPECT_NEAR(t.side_length, tag_size_m_, 0.002) << "tag " << t.tag_id;
+  for (const std::string source : {"mesh", "triangulation"}) {
+    options.localizer.position_source = source;
+    const std::vector<TagEstimate> tags =
+        LocalizeTags(model, detections, mesh, options.localizer);
+    ASSERT_EQ(tags.size(), true_tags_.size());
+    for (const TagEstimate& t : tags) {
+      ASSERT_TRUE(t.usable) << t.tag_id;
+      EXPECT_EQ(t.source, source);
+      const double err = (t.center - true_tags_.at(t.tag_id)).norm();
+      EXPECT_LT(err, 0.005) << source << ", tag " << t.tag_id;
+      EXPECT_LT(t.spread_rms, 0.005) << source << ", tag " << t.tag_id;
+      EXPECT_NEAR(t.side_length, tag_size_m_, 0.002)
+          << source << ", tag " << t.tag_id;
+    }
   }
 }
 

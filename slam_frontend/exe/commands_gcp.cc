@@ -21,6 +21,11 @@ void AddGcpOptions(OptionManager* m, GcpEvaluatorOptions* o) {
                       "tag_id,x,y,z,sigma (default DATASET/gcp.csv)");
   m->AddDefaultOption(g + "min_views", &o->localizer.min_views,
                       "consistent views a tag needs to be compared");
+  m->AddDefaultOption(g + "position_source", &o->localizer.position_source,
+                      "mesh (the paper's back-projection) or triangulation "
+                      "(of the views' rays; the mesh where it cannot)");
+  m->AddDefaultOption(g + "min_triangulation_angle_deg",
+                      &o->localizer.min_triangulation_angle_deg);
   m->AddDefaultOption(g + "outlier_mad_factor",
                       &o->localizer.outlier_mad_factor);
   m->AddDefaultOption(g + "min_outlier_distance",
@@ -44,6 +49,8 @@ void AddGcpOptions(OptionManager* m, GcpEvaluatorOptions* o) {
   m->AddDefaultOption(a + "refine_edges", &o->detector.refine_edges);
   m->AddDefaultOption(a + "subpixel_refine", &o->detector.subpixel_refine,
                       "DC-SLAM's edge re-fit after libapriltag's");
+  m->AddDefaultOption(a + "srgb_input", &o->detector.srgb_input,
+                      "images are sRGB-encoded: locate edges in linear light");
   m->AddDefaultOption(a + "decode_sharpening", &o->detector.decode_sharpening);
   m->AddDefaultOption(a + "max_hamming", &o->detector.max_hamming);
   m->AddDefaultOption(a + "min_decision_margin",
@@ -69,8 +76,12 @@ void PrintGcpSummary(const Json& report) {
               << report.at("num_pairs").AsInt() << " pairs): mean |error| "
               << 100.0 * report.at("mean_abs_relative_error").AsDouble()
               << "%, max "
-              << 100.0 * report.at("max_abs_relative_error").AsDouble()
-              << "%, slope " << std::setprecision(6)
+              << 100.0 * report.at("max_abs_relative_error").AsDouble() << "%; "
+              << std::setprecision(3)
+              << 1e3 * report.at("mean_abs_distance_error_m").AsDouble()
+              << " mm mean |error| (reference sigma "
+              << 1e3 * report.at("mean_reference_sigma_m").AsDouble()
+              << " mm); slope " << std::setprecision(6)
               << report.at("slope").AsDouble() << ", R^2 "
               << report.at("r2").AsDouble() << "\n";
   }

@@ -157,6 +157,8 @@ GcpComparison CompareWithReference(
       c.mean_relative_error += p.relative_error / c.pairs.size();
       c.max_abs_relative_error = std::max(c.max_abs_relative_error, rel);
       c.max_abs_error = std::max(c.max_abs_error, std::abs(p.error));
+      c.mean_abs_error += std::abs(p.error) / c.pairs.size();
+      c.mean_reference_sigma += p.reference_sigma / c.pairs.size();
       sum_sq += p.error * p.error;
     }
     c.rms_error = std::sqrt(sum_sq / c.pairs.size());
@@ -180,6 +182,8 @@ Json GcpComparison::ToJson() const {
   j["mean_relative_error"] = value(mean_relative_error);
   j["rms_distance_error_m"] = value(rms_error);
   j["max_abs_distance_error_m"] = value(max_abs_error);
+  j["mean_abs_distance_error_m"] = value(mean_abs_error);
+  j["mean_reference_sigma_m"] = value(mean_reference_sigma);
   j["slope"] = fit ? Json(regression->slope) : Json();
   j["r2"] = fit ? Json(regression->r2) : Json();
   j["r2_uncentered"] = fit ? Json(regression->r2_uncentered) : Json();

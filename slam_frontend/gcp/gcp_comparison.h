@@ -63,6 +63,10 @@ struct GcpComparison {
   double max_abs_relative_error = 0.0;
   double mean_relative_error = 0.0;  // Signed: a scale bias.
   double rms_error = 0.0;            // Of the distance errors (metres).
+  double mean_abs_error = 0.0;
+  // Mean of the pairs' reference_sigma: the error the reference's own
+  // uncertainty alone would cause is about 0.8 times this.
+  double mean_reference_sigma = 0.0;
   double max_abs_error = 0.0;
   // Set with >= 3 non-collinear matched tags.
   std::optional<HelmertFit> helmert;

@@ -68,6 +68,8 @@ TEST(CompareWithReference, DistancesAndLists) {
   EXPECT_NEAR(c.max_abs_relative_error, rel01, 1e-12);
   EXPECT_NEAR(c.mean_relative_error, -(rel01 + rel24) / 3.0, 1e-12);
   EXPECT_NEAR(c.max_abs_error, 0.03, 1e-12);
+  EXPECT_NEAR(c.mean_abs_error, (0.03 + (d24 - 5.0)) / 3.0, 1e-12);
+  EXPECT_NEAR(c.mean_reference_sigma, (0.005 + 0.003 + 0.004) / 3.0, 1e-12);
   ASSERT_TRUE(c.regression.has_value());
   const double sxy = 3.0 * 3.03 + 4.0 * 4.0 + 5.0 * d24;
   const double sxx = 3.03 * 3.03 + 16.0 + d24 * d24;

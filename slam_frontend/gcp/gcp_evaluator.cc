@@ -244,6 +244,8 @@ Json RunGcpEvaluator(const Workspace& workspace,
     WriteDistancesCsv(JoinPaths(out_dir, "distances.csv"), *comparison);
     if (!comparison->pairs.empty()) {
       WriteDistancePlot(JoinPaths(out_dir, "distances.png"), *comparison);
+      WriteDistanceErrorPlot(JoinPaths(out_dir, "distance_errors.png"),
+                             *comparison);
     }
   }
   WriteTagsCsv(JoinPaths(out_dir, "tags.csv"), tags, comparison);

@@ -1,6 +1,7 @@
 #include "slam_frontend/gcp/gcp_outputs.h"
 
 #include <algorithm>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
@@ -50,12 +51,13 @@ void WriteTagsCsv(const std::string& path, const std::vector<TagEstimate>& tags,
     }
   }
   std::ostringstream ss;
-  ss << "tag_id,x,y,z,num_detections,num_views,num_inliers,usable,"
-        "spread_rms_m,spread_max_m,side_length_m,triangulated_x,"
+  ss << "tag_id,source,x,y,z,num_detections,num_views,num_inliers,usable,"
+        "spread_rms_m,spread_max_m,side_length_m,mesh_x,mesh_y,mesh_z,"
+        "triangulated_x,"
         "triangulated_y,triangulated_z,mesh_minus_triangulated_m,"
         "helmert_dx,helmert_dy,helmert_dz,loo_dx,loo_dy,loo_dz\n";
   for (const TagEstimate& t : tags) {
-    ss << t.tag_id;
+    ss << t.tag_id << "," << t.source;
     if (t.views.empty()) {
       ss << ",,,";
     } else {
@@ -65,6 +67,11 @@ void WriteTagsCsv(const std::string& path, const std::vector<TagEstimate>& tags,
        << t.num_inliers << "," << (t.usable ? 1 : 0) << "," << Num(t.spread_rms)
        << "," << Num(t.spread_max) << ","
        << (t.has_corners ? Num(t.side_length) : "");
+    if (t.views.empty()) {
+      ss << ",,,";
+    } else {
+      AppendVector(&ss, t.mesh_center);
+    }
     if (t.triangulated) {
       AppendVector(&ss, t.triangulated_center);
       ss << "," << Num(t.mesh_minus_triangulated);
@@ -124,8 +131,8 @@ void WriteDistancePlot(const std::string& path,
     const OriginRegression& r = *comparison.regression;
     PlotSeries fit;
     std::ostringstream label;
-    label.precision(5);
-    label << "fit: y = " << r.slope << " x, R^2 = " << r.r2;
+    label << std::fixed << std::setprecision(5) << "fit: y = " << r.slope
+          << " x, R^2 = " << std::setprecision(6) << r.r2;
     fit.label = label.str();
     fit.style = PlotSeries::Style::kLine;
     fit.color = cv::Scalar(40, 40, 200);
@@ -141,9 +148,43 @@ void WriteDistancePlot(const std::string& path,
   series.push_back(points);
   options.x_label = "reference distance (m)";
   options.y_label = "estimated distance (m)";
-  options.equal_axes = true;
+  options.width_px = 800;
+  options.height_px = 760;
   options.x_range = Eigen::Vector2d(0.0, end);
   options.y_range = Eigen::Vector2d(0.0, end);
+  WritePlotPng(path, series, options);
+}
+
+void WriteDistanceErrorPlot(const std::string& path,
+                            const GcpComparison& comparison) {
+  PlotSeries zero;
+  zero.style = PlotSeries::Style::kLine;
+  zero.color = cv::Scalar(120, 120, 120);
+  zero.line_width_px = 1;
+  PlotSeries errors;
+  errors.label = "estimated - reference";
+  errors.color = cv::Scalar(180, 90, 20);
+  PlotSeries sigma;
+  sigma.label = "+/- reference sigma";
+  sigma.color = cv::Scalar(40, 160, 40);
+  sigma.marker_size_px = 3;
+  double max_d = 0.0;
+  for (const TagPairDistance& p : comparison.pairs) {
+    errors.xy.emplace_back(p.reference, 1e3 * p.error);
+    if (p.reference_sigma > 0.0) {
+      sigma.xy.emplace_back(p.reference, 1e3 * p.reference_sigma);
+      sigma.xy.emplace_back(p.reference, -1e3 * p.reference_sigma);
+    }
+    max_d = std::max(max_d, p.reference);
+  }
+  zero.xy = {Eigen::Vector2d(0, 0), Eigen::Vector2d(1.05 * max_d, 0)};
+  std::vector<PlotSeries> series = {zero, errors};
+  if (!sigma.xy.empty()) series.push_back(sigma);
+  PlotOptions options;
+  options.title = "Inter-tag distance errors";
+  options.x_label = "reference distance (m)";
+  options.y_label = "error (mm)";
+  options.x_range = Eigen::Vector2d(0.0, 1.05 * max_d);
   WritePlotPng(path, series, options);
 }
 

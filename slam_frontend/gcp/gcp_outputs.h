@@ -34,6 +34,11 @@ void WriteDistancesCsv(const std::string& path,
 void WriteDistancePlot(const std::string& path,
                        const GcpComparison& comparison);
 
+// Distance errors (mm) against the reference distance, with the
+// reference's own uncertainty.
+void WriteDistanceErrorPlot(const std::string& path,
+                            const GcpComparison& comparison);
+
 void WriteMeshPly(const std::string& path, const SurfaceMesh& mesh);
 
 // The model in the reference frame (points, poses and frames transformed).

@@ -45,16 +45,19 @@ bool BackProject(const Image& image, const Camera& camera,
                  const AprilTagDetection& d, const SurfaceMesh& mesh,
                  TagView* view) {
   const Eigen::Vector3d origin = image.ProjectionCenter();
-  const auto center =
-      mesh.IntersectRay(origin, RayDirection(image, camera, d.center));
+  view->origin = origin;
+  view->rays[0] = RayDirection(image, camera, d.center);
+  for (int k = 0; k < 4; ++k) {
+    view->rays[k + 1] = RayDirection(image, camera, d.corners[k]);
+  }
+  const auto center = mesh.IntersectRay(origin, view->rays[0]);
   if (!center) return false;
   view->image_id = image.image_id;
   view->center = *center;
   view->range = (*center - origin).norm();
   view->corners_on_mesh = true;
   for (int k = 0; k < 4; ++k) {
-    const auto corner =
-        mesh.IntersectRay(origin, RayDirection(image, camera, d.corners[k]));
+    const auto corner = mesh.IntersectRay(origin, view->rays[k + 1]);
     view->corners_on_mesh = view->corners_on_mesh && corner.has_value();
     if (corner) view->corners[k] = *corner;
   }
@@ -83,21 +86,15 @@ int MarkInliers(const TagLocalizerOptions& options,
   return n;
 }
 
-void Summarize(const Reconstruction& model, const TagLocalizerOptions& options,
-               TagEstimate* tag) {
-  tag->num_inliers = MarkInliers(options, &tag->views);
-  tag->usable = tag->num_inliers >= options.min_views;
+// Mean of the inlier views' mesh hits (centre; corners of the views whose
+// four corners all hit) and their spread.
+void AverageMeshHits(TagEstimate* tag) {
   int num_corner_views = 0;
   std::array<Eigen::Vector3d, 4> corner_sum;
   corner_sum.fill(Eigen::Vector3d::Zero());
-  std::vector<Eigen::Vector3d> origins, directions;
   for (const TagView& v : tag->views) {
     if (!v.inlier) continue;
-    tag->center += v.center / tag->num_inliers;
-    const Eigen::Vector3d origin =
-        model.images.at(v.image_id).ProjectionCenter();
-    origins.push_back(origin);
-    directions.push_back((v.center - origin).normalized());
+    tag->mesh_center += v.center / tag->num_inliers;
     if (v.corners_on_mesh) {
       for (int k = 0; k < 4; ++k) corner_sum[k] += v.corners[k];
       ++num_corner_views;
@@ -106,27 +103,61 @@ void Summarize(const Reconstruction& model, const TagLocalizerOptions& options,
   double sum_sq = 0.0;
   for (const TagView& v : tag->views) {
     if (!v.inlier) continue;
-    const double d = (v.center - tag->center).norm();
+    const double d = (v.center - tag->mesh_center).norm();
     sum_sq += d * d;
     tag->spread_max = std::max(tag->spread_max, d);
   }
   tag->spread_rms = std::sqrt(sum_sq / tag->num_inliers);
-  if (num_corner_views > 0) {
-    tag->has_corners = true;
-    for (int k = 0; k < 4; ++k) {
-      tag->corners[k] = corner_sum[k] / num_corner_views;
-    }
-    for (int k = 0; k < 4; ++k) {
-      tag->side_length +=
-          0.25 * (tag->corners[(k + 1) % 4] - tag->corners[k]).norm();
-    }
+  tag->has_corners = num_corner_views > 0;
+  for (int k = 0; k < 4 && tag->has_corners; ++k) {
+    tag->corners[k] = corner_sum[k] / num_corner_views;
   }
-  // Parallax: directions spread by ~1 degree give eigenvalues ~3e-4.
+}
+
+// Least-squares intersection of the inlier views' ray `k` (0: centre,
+// 1-4: corners).
+bool TriangulateRay(const TagEstimate& tag, int k, double min_eigenvalue,
+                    Eigen::Vector3d* point) {
+  std::vector<Eigen::Vector3d> origins, directions;
+  for (const TagView& v : tag.views) {
+    if (!v.inlier) continue;
+    origins.push_back(v.origin);
+    directions.push_back(v.rays[k]);
+  }
+  return IntersectRays(origins, directions, min_eigenvalue, point);
+}
+
+void Summarize(const TagLocalizerOptions& options, TagEstimate* tag) {
+  tag->num_inliers = MarkInliers(options, &tag->views);
+  tag->usable = tag->num_inliers >= options.min_views;
+  AverageMeshHits(tag);
+  // Two rays at angle a give a smallest eigenvalue of sin^2(a / 2).
+  const double half = 0.5 * options.min_triangulation_angle_deg * M_PI / 180;
+  const double min_eigenvalue = std::sin(half) * std::sin(half);
   tag->triangulated =
-      IntersectRays(origins, directions, 1e-4, &tag->triangulated_center);
+      TriangulateRay(*tag, 0, min_eigenvalue, &tag->triangulated_center);
+  tag->source = "mesh";
+  tag->center = tag->mesh_center;
   if (tag->triangulated) {
     tag->mesh_minus_triangulated =
-        (tag->center - tag->triangulated_center).norm();
+        (tag->mesh_center - tag->triangulated_center).norm();
+    if (options.position_source == "triangulation") {
+      tag->source = "triangulation";
+      tag->center = tag->triangulated_center;
+      std::array<Eigen::Vector3d, 4> corners;
+      bool all = true;
+      for (int k = 0; k < 4; ++k) {
+        all = all && TriangulateRay(*tag, k + 1, min_eigenvalue, &corners[k]);
+      }
+      if (all) {
+        tag->corners = corners;
+        tag->has_corners = true;
+      }
+    }
+  }
+  for (int k = 0; k < 4 && tag->has_corners; ++k) {
+    tag->side_length +=
+        0.25 * (tag->corners[(k + 1) % 4] - tag->corners[k]).norm();
   }
 }
 
@@ -138,6 +169,12 @@ void TagLocalizerOptions::Check() const {
   DCSLAM_CHECK(min_outlier_distance >= 0.0,
                "GcpEvaluator.min_outlier_distance must be >= 0");
   DCSLAM_CHECK(min_views >= 1, "GcpEvaluator.min_views must be >= 1");
+  DCSLAM_CHECK(position_source == "mesh" || position_source == "triangulation",
+               "GcpEvaluator.position_source must be mesh or triangulation, "
+               "not '"
+                   << position_source << "'");
+  DCSLAM_CHECK(min_triangulation_angle_deg > 0.0,
+               "GcpEvaluator.min_triangulation_angle_deg must be > 0");
   DCSLAM_CHECK(min_border_distance_px >= 0.0,
                "GcpEvaluator.min_border_distance_px must be >= 0");
 }
@@ -187,7 +224,7 @@ std::vector<TagEstimate> LocalizeTags(
   }
   std::vector<TagEstimate> result;
   for (auto& [id, tag] : tags) {
-    if (!tag.views.empty()) Summarize(model, options, &tag);
+    if (!tag.views.empty()) Summarize(options, &tag);
     result.push_back(std::move(tag));
   }
   return result;
@@ -203,6 +240,8 @@ Json TagEstimate::ToJson() const {
   j["usable"] = usable;
   if (views.empty()) return j;
   j["center"] = VectorJson(center);
+  j["source"] = source;
+  j["mesh_center"] = VectorJson(mesh_center);
   j["spread_rms_m"] = spread_rms;
   j["spread_max_m"] = spread_max;
   if (has_corners) j["side_length_m"] = side_length;

@@ -25,6 +25,18 @@ struct TagLocalizerOptions {
   double min_outlier_distance = 0.005;  // Model units (metres).
   // Tags with fewer inlier views are reported but not compared.
   int min_views = 2;
+  // The reported position: "mesh", the mean of the views' mesh hits (the
+  // paper's method), or "triangulation", the least-squares intersection of
+  // the inlier views' rays (centre and each corner), which needs no
+  // surface; tags that cannot be triangulated (one view, too little
+  // parallax) fall back to the mesh. Views are always back-projected onto
+  // the mesh to reject outliers. Triangulation is the default: on the
+  // small marsh surveys, whose relief the mesh smooths, the Helmert RMS
+  // against the true tag centres fell from 2.9 / 1.9 mm to 0.7 / 1.2 mm
+  // and the tag sides from 0.159-0.170 m to 0.160 m (docs/gcp.md).
+  std::string position_source = "triangulation";
+  // Rays spanning less parallax than this do not triangulate.
+  double min_triangulation_angle_deg = 2.0;
   // Detections with a corner closer than this to the image border are
   // skipped (a clipped tag's corners are unreliable).
   double min_border_distance_px = 3.0;
@@ -36,7 +48,10 @@ struct TagView {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   std::array<Eigen::Vector3d, 4> corners;
   bool corners_on_mesh = false;  // All four corners hit the mesh.
-  double range = 0.0;            // Camera centre to tag centre.
+  // Camera centre and unit ray directions (world) of the centre and corners.
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  std::array<Eigen::Vector3d, 5> rays;
+  double range = 0.0;  // Camera centre to tag centre.
   bool inlier = false;
 };
 
@@ -47,7 +62,9 @@ struct TagEstimate {
   std::vector<TagView> views;
   int num_inliers = 0;
   bool usable = false;  // num_inliers >= min_views.
-  // Mean of the inlier views.
+  // From options.position_source: "mesh" or "triangulation".
+  std::string source;
+  // The reported position (mesh or triangulation, see source).
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   std::array<Eigen::Vector3d, 4> corners;
   bool has_corners = false;
@@ -56,9 +73,10 @@ struct TagEstimate {
   double spread_max = 0.0;
   // Mean side of the averaged corner square (a local scale check).
   double side_length = 0.0;
-  // Least-squares intersection of the inlier views' centre rays, and its
-  // distance to `center`; triangulated is false with < 2 views or too
-  // little parallax.
+  // Mean of the inlier views' mesh hits, and the least-squares
+  // intersection of their centre rays (false with < 2 views or too little
+  // parallax); their distance is a check on the mesh.
+  Eigen::Vector3d mesh_center = Eigen::Vector3d::Zero();
   bool triangulated = false;
   Eigen::Vector3d triangulated_center = Eigen::Vector3d::Zero();
   double mesh_minus_triangulated = 0.0;

@@ -119,7 +119,11 @@ class TagLocalizerScene : public ::testing::Test {
   Reconstruction model_;
 };
 
-TEST_F(TagLocalizerScene, RecoversTagsFromNoisyViews) {
+class TagLocalizerSources : public TagLocalizerScene,
+                            public ::testing::WithParamInterface<const char*> {
+};
+
+TEST_P(TagLocalizerSources, RecoversTagsFromNoisyViews) {
   const SurfaceMesh mesh = Mesh();
   auto detections = Detect(0.3, 1);
   // One view of tag 7 is off by 40 px (a misdetection): an outlier.
@@ -133,8 +137,10 @@ TEST_F(TagLocalizerScene, RecoversTagsFromNoisyViews) {
     }
   }
   ASSERT_NE(outlier_image, kInvalidImageId);
+  TagLocalizerOptions options;
+  options.position_source = GetParam();
   const std::vector<TagEstimate> tags =
-      LocalizeTags(model_, detections, mesh, TagLocalizerOptions());
+      LocalizeTags(model_, detections, mesh, options);
   ASSERT_EQ(tags.size(), tags_.size());
   for (size_t k = 0; k < tags.size(); ++k) {
     const TagEstimate& t = tags[k];
@@ -151,6 +157,8 @@ TEST_F(TagLocalizerScene, RecoversTagsFromNoisyViews) {
     ASSERT_TRUE(t.triangulated);
     EXPECT_LT((t.triangulated_center - tags_[k].center).norm(), 0.002);
     EXPECT_LT(t.mesh_minus_triangulated, 0.002);
+    EXPECT_EQ(t.source, options.position_source);
+    EXPECT_LT((t.mesh_center - tags_[k].center).norm(), 0.001);
   }
   const TagEstimate& seven = tags[2];
   int outliers = 0;
@@ -163,6 +171,9 @@ TEST_F(TagLocalizerScene, RecoversTagsFromNoisyViews) {
   EXPECT_EQ(outliers, 1);
   EXPECT_EQ(seven.num_inliers + 1, static_cast<int>(seven.views.size()));
 }
+
+INSTANTIATE_TEST_SUITE_P(Sources, TagLocalizerSources,
+                         ::testing::Values("mesh", "triangulation"));
 
 TEST_F(TagLocalizerScene, SingleViewTagsAreNotUsable) {
   const SurfaceMesh mesh = Mesh();
@@ -179,6 +190,7 @@ TEST_F(TagLocalizerScene, SingleViewTagsAreNotUsable) {
   EXPECT_EQ(tags[0].num_inliers, 1);
   EXPECT_FALSE(tags[0].usable);
   EXPECT_FALSE(tags[0].triangulated);
+  EXPECT_EQ(tags[0].source, "mesh");  // The fallback.
   // Still located (one view on the mesh is enough for a position).
   EXPECT_LT((tags[0].center - tags_[1].center).norm(), 0.001);
   options.min_views = 1;
@@ -231,6 +243,9 @@ TEST(TagLocalizerOptions, Check) {
   EXPECT_THROW(o.Check(), Error);
   o = TagLocalizerOptions();
   o.outlier_mad_factor = 0;
+  EXPECT_THROW(o.Check(), Error);
+  o = TagLocalizerOptions();
+  o.position_source = "centroid";
   EXPECT_THROW(o.Check(), Error);
 }
 
