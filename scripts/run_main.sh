@@ -10,9 +10,12 @@
 #      fragment alignment, linking and the dual-camera bundle adjustment into
 #      one model, sparse/0, scored against the truth together with the
 #      estimated clock offset and extrinsic,
-#   4. stock COLMAP (CPU SIFT, sequential matching, mapper) reconstructs the
+#   4. dcslam gcp_evaluator measures the model's accuracy on the AprilTag
+#      ground control points against DATASET/gcp.csv (inter-tag distances,
+#      regression, Helmert fit),
+#   5. stock COLMAP (CPU SIFT, sequential matching, mapper) reconstructs the
 #      documentation images and is scored against the truth,
-#   5. COLMAP interop: a synthetic survey written by dcslam as a COLMAP
+#   6. COLMAP interop: a synthetic survey written by dcslam as a COLMAP
 #      database is reconstructed by `colmap mapper` and compared.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,9 +47,12 @@ python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); print("localization
   --output_path "$WS/reports/unified_accuracy.json" > /dev/null
 python3 scripts/unified_summary.py "$WS" "$DATASET"
 # 4.
+"$DCSLAM" gcp_evaluator --dataset_path "$DATASET" --workspace_path "$WS" \
+  --overwrite 1
+# 5.
 python3 benchmarks/simulator/sfm_on_surveys.py --dataset_path "$DATASET" \
   --output_path "$WS/colmap_sfm" --matcher sequential --dcslam "$DCSLAM"
-# 5. The camera is calibrated (prior focal length): keep intrinsics fixed,
+# 6. The camera is calibrated (prior focal length): keep intrinsics fixed,
 # as refining them on a near-planar downward survey trades focal length
 # against height.
 SYN="$WS/synthetic"
@@ -66,6 +72,7 @@ echo "  survey:        $DATASET (report: $DATASET/reports/simulate_survey.json)"
 echo "  localization:  $WS/localization/trajectory.txt (report: $WS/reports/localization_mapper.json, accuracy: $WS/reports/localization_accuracy.json)"
 echo "  documentation: $WS/fragments/ (report: $WS/reports/documentation_mapper.json)"
 echo "  unified model: $WS/sparse/0 (report: $WS/reports/dual_mapper.json, accuracy: $WS/reports/unified_accuracy.json)"
+echo "  GCP accuracy:  $WS/reports/gcp_evaluator.json (tables, mesh and plot: $WS/gcp/)"
 echo "  COLMAP on it:  $WS/colmap_sfm/summary.json"
 echo "  interop check: $SYN/reports/model_comparer.json"
 echo "Open the localization keyframes with: colmap gui --database_path $WS/database.db --image_path $DATASET --import_path $WS/localization/sparse/0"
