@@ -119,6 +119,17 @@ TEST_F(GcpEvaluatorTest, MappedModelMatchesTheTruth) {
         (image.ProjectionCenter() - world_from_cam.translation).squaredNorm();
   }
   EXPECT_LT(std::sqrt(sum_sq / geo.images.size()), 0.006);
+  if (HasColmap()) {  // COLMAP reads the georeferenced model.
+    EXPECT_EQ(RunShell("colmap model_analyzer --path " + ws +
+                           "/gcp/georeferenced",
+                       &out),
+              0)
+        << out;
+    EXPECT_NE(out.find("Registered images: " +
+                       std::to_string(geo.images.size())),
+              std::string::npos)
+        << out;
+  }
 
   // A rerun into the same workspace is refused without --overwrite.
   EXPECT_NE(Evaluate(ws, "", &out), 0);

@@ -115,6 +115,50 @@ Json SideLengthReport(const std::vector<TagEstimate>& tags, double tag_size_m) {
   return j;
 }
 
+// What one evaluation found, for the report.
+struct GcpRun {
+  std::string model_path, image_path, reference_path;
+  ImageDetections detections;
+  std::vector<TagEstimate> tags;
+  std::optional<GcpComparison> comparison;
+  bool georeferenced = false;
+  std::vector<std::string> warnings;
+  Json timings = Json::Object();
+};
+
+void WriteComparison(const std::string& out_dir, const GcpComparison& c) {
+  WriteDistancesCsv(JoinPaths(out_dir, "distances.csv"), c);
+  if (c.pairs.empty()) return;
+  WriteDistancePlot(JoinPaths(out_dir, "distances.png"), c);
+  WriteDistanceErrorPlot(JoinPaths(out_dir, "distance_errors.png"), c);
+}
+
+Json GcpReport(const GcpRun& run, const Reconstruction& model,
+               const SurfaceMesh& mesh, const GcpEvaluatorOptions& options) {
+  Json report =
+      run.comparison ? run.comparison->ToJson() : GcpComparison().ToJson();
+  report["input_path"] = run.model_path;
+  report["image_path"] = run.image_path;
+  report["reference_path"] = run.reference_path;
+  report["num_images"] = static_cast<int64_t>(model.images.size());
+  report["num_images_with_tags"] = static_cast<int64_t>(run.detections.size());
+  int64_t num_detections = 0;
+  for (const auto& [id, list] : run.detections) num_detections += list.size();
+  report["num_detections"] = num_detections;
+  report["num_tags_detected"] = static_cast<int64_t>(run.tags.size());
+  Json tag_list = Json::Array();
+  for (const TagEstimate& t : run.tags) tag_list.push_back(t.ToJson());
+  report["tags"] = tag_list;
+  report["mesh"] = mesh.Summary();
+  if (options.tag_size_m > 0.0) {
+    report["side_length"] = SideLengthReport(run.tags, options.tag_size_m);
+  }
+  report["georeferenced_model"] = run.georeferenced ? "gcp/georeferenced" : "";
+  report["warnings"] = Json::ArrayOf(run.warnings);
+  report["timings"] = run.timings;
+  return report;
+}
+
 }  // namespace
 
 void GcpEvaluatorOptions::Check() const {
@@ -203,88 +247,56 @@ Json RunGcpEvaluator(const Workspace& workspace,
                      const GcpEvaluatorOptions& options) {
   options.Check();
   workspace.ClaimOutputs("gcp_evaluator", GcpEvaluatorOutputs());
-  const std::string model_path = options.input_path.empty()
-                                     ? workspace.UnifiedModelDir()
-                                     : options.input_path;
-  const std::string image_path =
+  GcpRun run;
+  run.model_path = options.input_path.empty() ? workspace.UnifiedModelDir()
+                                              : options.input_path;
+  run.image_path =
       options.image_path.empty() ? dataset_path : options.image_path;
-  std::vector<std::string> warnings;
-  const std::string reference_path =
-      ResolveReference(dataset_path, options, &warnings);
+  run.reference_path = ResolveReference(dataset_path, options, &run.warnings);
   const std::vector<GroundControlPoint> reference =
-      reference_path.empty() ? std::vector<GroundControlPoint>()
-                             : ReadGcpCsv(reference_path);
-  DCSLAM_CHECK(ExistsDir(model_path), model_path << ": no such model folder");
-  const Reconstruction model = ReadModel(model_path);
-  Timer total;
+      run.reference_path.empty() ? std::vector<GroundControlPoint>()
+                                 : ReadGcpCsv(run.reference_path);
+  DCSLAM_CHECK(ExistsDir(run.model_path),
+               run.model_path << ": no such model folder");
+  const Reconstruction model = ReadModel(run.model_path);
+  const Timer total;
   Timer timer;
-  const SurfaceMesh mesh = FitModelSurface(model, model_path, options);
+  const SurfaceMesh mesh = FitModelSurface(model, run.model_path, options);
   // Created only now, so bad input leaves the workspace unchanged.
   const std::string out_dir = JoinPaths(workspace.path(), "gcp");
   CreateDirs(out_dir);
   WriteMeshPly(JoinPaths(out_dir, "mesh.ply"), mesh);
-  const double mesh_s = timer.ElapsedSeconds();
+  run.timings["mesh_s"] = timer.ElapsedSeconds();
   timer.Restart();
-  const ImageDetections detections = DetectTagsInModel(
-      model, image_path, options.detector, options.num_threads, &warnings);
-  WriteDetectionsCsv(JoinPaths(out_dir, "detections.csv"), model, detections);
-  const double detection_s = timer.ElapsedSeconds();
-  const std::vector<TagEstimate> tags =
-      LocalizeTags(model, detections, mesh, options.localizer);
-  WarnAboutTags(tags, options.localizer, &warnings);
-
-  std::optional<GcpComparison> comparison;
-  if (!reference_path.empty()) {
+  run.detections = DetectTagsInModel(model, run.image_path, options.detector,
+                                     options.num_threads, &run.warnings);
+  WriteDetectionsCsv(JoinPaths(out_dir, "detections.csv"), model,
+                     run.detections);
+  run.timings["detection_s"] = timer.ElapsedSeconds();
+  run.tags = LocalizeTags(model, run.detections, mesh, options.localizer);
+  WarnAboutTags(run.tags, options.localizer, &run.warnings);
+  if (!run.reference_path.empty()) {
     std::map<int, Eigen::Vector3d> estimated;
-    for (const TagEstimate& t : tags) {
+    for (const TagEstimate& t : run.tags) {
       if (t.usable) estimated[t.tag_id] = t.center;
     }
-    comparison = CompareWithReference(estimated, reference);
-    WarnAboutReference(*comparison, reference_path, &warnings);
-    WriteDistancesCsv(JoinPaths(out_dir, "distances.csv"), *comparison);
-    if (!comparison->pairs.empty()) {
-      WriteDistancePlot(JoinPaths(out_dir, "distances.png"), *comparison);
-      WriteDistanceErrorPlot(JoinPaths(out_dir, "distance_errors.png"),
-                             *comparison);
-    }
+    run.comparison = CompareWithReference(estimated, reference);
+    WarnAboutReference(*run.comparison, run.reference_path, &run.warnings);
+    WriteComparison(out_dir, *run.comparison);
   }
-  WriteTagsCsv(JoinPaths(out_dir, "tags.csv"), tags, comparison);
+  WriteTagsCsv(JoinPaths(out_dir, "tags.csv"), run.tags, run.comparison);
   const std::string georeferenced = JoinPaths(out_dir, "georeferenced");
   if (std::filesystem::exists(georeferenced)) {
     std::filesystem::remove_all(georeferenced);  // Only with --overwrite.
   }
-  const bool georeference = options.write_georeferenced && comparison &&
-                            comparison->helmert.has_value();
-  if (georeference) {
-    WriteGeoreferencedModel(model, comparison->helmert->reference_from_model,
-                            georeferenced);
+  run.georeferenced = options.write_georeferenced && run.comparison &&
+                      run.comparison->helmert.has_value();
+  if (run.georeferenced) {
+    WriteGeoreferencedModel(
+        model, run.comparison->helmert->reference_from_model, georeferenced);
   }
-
-  Json report = comparison ? comparison->ToJson() : GcpComparison().ToJson();
-  report["input_path"] = model_path;
-  report["image_path"] = image_path;
-  report["reference_path"] = reference_path;
-  report["num_images"] = static_cast<int64_t>(model.images.size());
-  report["num_images_with_tags"] = static_cast<int64_t>(detections.size());
-  int64_t num_detections = 0;
-  for (const auto& [id, list] : detections) num_detections += list.size();
-  report["num_detections"] = num_detections;
-  report["num_tags_detected"] = static_cast<int64_t>(tags.size());
-  Json tag_list = Json::Array();
-  for (const TagEstimate& t : tags) tag_list.push_back(t.ToJson());
-  report["tags"] = tag_list;
-  report["mesh"] = mesh.Summary();
-  if (options.tag_size_m > 0.0) {
-    report["side_length"] = SideLengthReport(tags, options.tag_size_m);
-  }
-  report["georeferenced_model"] = georeference ? "gcp/georeferenced" : "";
-  report["warnings"] = Json::ArrayOf(warnings);
-  Json timings = Json::Object();
-  timings["mesh_s"] = mesh_s;
-  timings["detection_s"] = detection_s;
-  timings["total_s"] = total.ElapsedSeconds();
-  report["timings"] = timings;
-  return report;
+  run.timings["total_s"] = total.ElapsedSeconds();
+  return GcpReport(run, model, mesh, options);
 }
 
 }  // namespace dcslam

@@ -7,25 +7,13 @@
 #include <limits>
 
 #include "colmap_ext/util/check.h"
+#include "colmap_ext/util/math.h"
 
 namespace dcslam {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr size_t kMaxVertices = 16 * 1000 * 1000;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
-
-double Quantile(std::vector<double> v, double q) {
-  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * v.size()));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
-}
 
 struct Plane {
   Eigen::Vector3d centroid;
@@ -66,6 +54,23 @@ Plane FitBasePlane(const std::vector<Eigen::Vector3d>& points) {
   }
   if (inliers.size() >= 10) plane = FitPlane(inliers);
   return plane;
+}
+
+// Rows: the plane's major axis, the minor one and the normal on the
+// cameras' side (up).
+Eigen::Matrix3d GridFromWorldRotation(
+    const Plane& plane, const std::vector<Eigen::Vector3d>& view_centers) {
+  Eigen::Vector3d up = plane.axes.col(2);
+  Eigen::Vector3d mean_view = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& c : view_centers) mean_view += c;
+  mean_view /= static_cast<double>(view_centers.size());
+  if ((mean_view - plane.centroid).dot(up) < 0.0) up = -up;
+  const Eigen::Vector3d x_axis = plane.axes.col(0);
+  Eigen::Matrix3d rotation;
+  rotation.row(0) = x_axis.transpose();
+  rotation.row(1) = up.cross(x_axis).transpose();
+  rotation.row(2) = up.transpose();
+  return rotation;
 }
 
 // Robust local plane z = a + b x + c y around (0, 0) with spatial weights
@@ -184,16 +189,8 @@ SurfaceMesh SurfaceMesh::Fit(const std::vector<Eigen::Vector3d>& points,
   DCSLAM_CHECK(plane.eigenvalues[1] > 1e-6 * plane.eigenvalues[0] &&
                    plane.eigenvalues[1] > 0.0,
                "the map's points are collinear; they do not span a surface");
-  Eigen::Vector3d up = plane.axes.col(2);
-  Eigen::Vector3d mean_view = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& c : view_centers) mean_view += c;
-  mean_view /= static_cast<double>(view_centers.size());
-  if ((mean_view - plane.centroid).dot(up) < 0.0) up = -up;
-  const Eigen::Vector3d x_axis = plane.axes.col(0);
-  Eigen::Matrix3d grid_from_world_rot;
-  grid_from_world_rot.row(0) = x_axis.transpose();
-  grid_from_world_rot.row(1) = up.cross(x_axis).transpose();
-  grid_from_world_rot.row(2) = up.transpose();
+  const Eigen::Matrix3d grid_from_world_rot =
+      GridFromWorldRotation(plane, view_centers);
 
   // Grid coordinates; the extent ignores the outermost 0.1% of points.
   std::vector<Eigen::Vector3d> grid_points(points.size());

@@ -5,15 +5,10 @@
 #include <cmath>
 
 #include "colmap_ext/util/check.h"
+#include "colmap_ext/util/math.h"
 
 namespace dcslam {
 namespace {
-
-double Median(std::vector<double> v) {
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
 
 Json VectorJson(const Eigen::Vector3d& v) {
   return Json::ArrayOf(std::vector<double>{v.x(), v.y(), v.z()});
