@@ -22,6 +22,9 @@ struct PlotSeries {
   cv::Scalar color = cv::Scalar(0, 0, 0);  // BGR
   double marker_size_px = 5;               // marker diameter (kPoints)
   double line_width_px = 2;                // kLine
+  // kBars: bar width in data units; 0 picks it from the x spacing
+  // (BarWidth), e.g. set it for side-by-side bars of several series.
+  double bar_width = 0;
 };
 
 // A distinct colour (BGR) for the index-th series, cycling through 8.
@@ -48,8 +51,8 @@ struct PlotOptions {
 // empty if the range is not finite or lo > hi.
 std::vector<double> NiceTicks(double lo, double hi, int max_ticks);
 
-// Bar width of a kBars series: 0.8 x the smallest spacing between distinct
-// x values, or 0.8 if there is only one.
+// Bar width of a kBars series: its bar_width if set, else 0.8 x the
+// smallest spacing between distinct x values, or 0.8 if there is only one.
 double BarWidth(const PlotSeries& series);
 
 // The data-to-pixel mapping of one plot, as RenderPlot draws it.

@@ -33,6 +33,10 @@ void CheckSeries(const PlotSeries& s) {
   DCSLAM_CHECK(s.marker_size_px >= 0 && s.marker_size_px <= 1000,
                "plot series '" << s.label << "': marker_size_px must be in "
                                << "[0, 1000], got " << s.marker_size_px);
+  DCSLAM_CHECK(s.bar_width >= 0 && std::isfinite(s.bar_width),
+               "plot series '" << s.label
+                               << "': bar_width must be finite and >= 0, got "
+                               << s.bar_width);
   DCSLAM_CHECK(s.line_width_px > 0 && s.line_width_px <= 100,
                "plot series '" << s.label << "': line_width_px must be in "
                                << "(0, 100], got " << s.line_width_px);
@@ -133,6 +137,7 @@ std::vector<double> NiceTicks(double lo, double hi, int max_ticks) {
 }
 
 double BarWidth(const PlotSeries& series) {
+  if (series.bar_width > 0) return series.bar_width;
   std::vector<double> xs;
   for (const Eigen::Vector2d& xy : series.xy) {
     if (IsUsable(xy)) xs.push_back(xy.x());

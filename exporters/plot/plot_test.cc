@@ -205,6 +205,10 @@ TEST(Plot, BarsAndTickLabels) {
   EXPECT_DOUBLE_EQ(BarWidth(uneven), 0.4);
   uneven.xy = {{7, 1}};
   EXPECT_DOUBLE_EQ(BarWidth(uneven), 0.8);
+  uneven.bar_width = 0.25;  // Side-by-side bars of several series.
+  EXPECT_DOUBLE_EQ(BarWidth(uneven), 0.25);
+  uneven.bar_width = -1;
+  EXPECT_THROW(PlotFrame({uneven}, PlotOptions()), Error);
 
   PlotOptions options;
   options.x_tick_labels = {{0, "a"}, {1, "bb"}, {2, "ccc"}, {3, "dddd"}};
