@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <sstream>
 
 #include "colmap_ext/util/check.h"
+#include "colmap_ext/util/string.h"
 
 namespace dcslam {
 
@@ -25,6 +27,23 @@ Json ModelComparison::ToJson() const {
   j["position_max_m"] = position_max_m;
   j["rotation_median_deg"] = rotation_median_deg;
   return j;
+}
+
+std::string ModelComparison::ImagesCsv() const {
+  std::ostringstream ss;
+  ss << "name,aligned_x,aligned_y,aligned_z,reference_x,reference_y,"
+        "reference_z,error_m\n";
+  for (const ComparedImage& image : images) {
+    ss << image.name;
+    for (const Eigen::Vector3d* v :
+         {&image.aligned_center, &image.reference_center}) {
+      for (int k = 0; k < 3; ++k) ss << "," << FormatDouble((*v)[k]);
+    }
+    ss << ","
+       << FormatDouble((image.aligned_center - image.reference_center).norm())
+       << "\n";
+  }
+  return ss.str();
 }
 
 ModelComparison CompareModels(const Reconstruction& model,
@@ -61,6 +80,8 @@ ModelComparison CompareModels(const Reconstruction& model,
   double sum_sq = 0.0;
   std::vector<double> angles;
   for (size_t i = 0; i < pairs.size(); ++i) {
+    result.images.push_back(
+        {pairs[i].first->name, fit.dst_from_src * src[i], dst[i]});
     const double e = (fit.dst_from_src * src[i] - dst[i]).norm();
     sum_sq += e * e;
     result.position_max_m = std::max(result.position_max_m, e);
@@ -70,6 +91,10 @@ ModelComparison CompareModels(const Reconstruction& model,
     angles.push_back(RotationAngleDeg(
         aligned.conjugate() * pairs[i].second->cam_from_world.rotation));
   }
+  std::sort(result.images.begin(), result.images.end(),
+            [](const ComparedImage& a, const ComparedImage& b) {
+              return a.name < b.name;
+            });
   result.position_rmse_m = std::sqrt(sum_sq / pairs.size());
   std::nth_element(angles.begin(), angles.begin() + angles.size() / 2,
                    angles.end());

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "colmap_ext/scene/synthetic.h"
 
 namespace dcslam {
@@ -20,6 +22,14 @@ TEST(ModelComparison, RecoversSimilarityAndFlagsOutliers) {
   EXPECT_NEAR(cmp.reference_from_model.scale, 1.0 / 0.3, 1e-9);
   EXPECT_LT(cmp.position_rmse_m, 1e-9);
   EXPECT_LT(cmp.rotation_median_deg, 1e-6);
+  ASSERT_EQ(cmp.images.size(), truth.images.size());
+  for (const ComparedImage& image : cmp.images) {
+    EXPECT_LT((image.aligned_center - image.reference_center).norm(), 1e-9);
+  }
+  const std::string csv = cmp.ImagesCsv();
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'),
+            static_cast<long>(truth.images.size()) + 1);
+  EXPECT_EQ(csv.rfind("name,aligned_x,", 0), 0u);
 
   // One image folded onto another place: an outlier, visible in max error.
   Image& moved = model.images.begin()->second;

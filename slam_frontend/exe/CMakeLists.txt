@@ -5,7 +5,7 @@ add_executable(dcslam dcslam.cc commands_dataset.cc commands_eval.cc
 target_link_libraries(dcslam PRIVATE dcslam_dataset dcslam_synthetic
                                      dcslam_reconstruction dcslam_database
                                      dcslam_workspace dcslam_trajectory_eval dcslam_simulator dcslam_localization
-                                     dcslam_documentation dcslam_unified dcslam_gcp_evaluator
+                                     dcslam_documentation dcslam_unified dcslam_gcp_evaluator dcslam_plot
                                      dcslam_util)
 # Runs from the build tree as it is: build/dcslam.
 set_target_properties(dcslam PROPERTIES RUNTIME_OUTPUT_DIRECTORY

@@ -39,6 +39,7 @@ int RunLocalizationMapperCommand(int argc, char** argv);
 int RunModelAnalyzer(int argc, char** argv);
 int RunModelComparer(int argc, char** argv);
 int RunModelConverter(int argc, char** argv);
+int RunPlotFigure(int argc, char** argv);
 int RunSimulateSurvey(int argc, char** argv);
 int RunSyntheticDatabase(int argc, char** argv);
 int RunTrajectoryEvaluator(int argc, char** argv);

@@ -8,6 +8,7 @@
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/json.h"
 #include "colmap_ext/util/option_manager.h"
+#include "exporters/plot/plot_spec.h"
 #include "slam_frontend/exe/commands.h"
 
 namespace dcslam {
@@ -77,7 +78,7 @@ int RunModelAnalyzer(int argc, char** argv) {
 }
 
 int RunModelComparer(int argc, char** argv) {
-  std::string input_path, reference_path, output_path;
+  std::string input_path, reference_path, output_path, positions_path;
   ModelComparisonOptions compare;
   bool estimate_scale = true;
   OptionManager options(
@@ -87,6 +88,9 @@ int RunModelComparer(int argc, char** argv) {
   options.AddRequiredOption("input_path", &input_path);
   options.AddRequiredOption("reference_path", &reference_path);
   options.AddDefaultOption("output_path", &output_path, "optional JSON file");
+  options.AddDefaultOption("positions_path", &positions_path,
+                           "optional CSV: each common image's aligned and "
+                           "reference centre");
   options.AddDefaultOption("Comparison.estimate_scale", &estimate_scale);
   options.AddDefaultOption("Comparison.max_error_fraction",
                            &compare.max_error_fraction,
@@ -99,6 +103,9 @@ int RunModelComparer(int argc, char** argv) {
   const Json json = result.ToJson();
   std::cout << json.Dump();
   if (!output_path.empty()) WriteFileAtomic(output_path, json.Dump());
+  if (!positions_path.empty()) {
+    WriteFileAtomic(positions_path, result.ImagesCsv());
+  }
   return EXIT_SUCCESS;
 }
 
@@ -130,6 +137,26 @@ int RunModelConverter(int argc, char** argv) {
                output_path << ": already holds a model; pass --overwrite 1 to "
                               "replace it");
   WriteModel(rec, output_path, write);
+  return EXIT_SUCCESS;
+}
+
+int RunPlotFigure(int argc, char** argv) {
+  std::string input_path, output_path;
+  OptionManager options(
+      "plot_figure",
+      "Renders a figure described by a JSON spec (exporters/plot/plot_spec.h: "
+      "series of points, lines or bars, labels, ranges) as a PNG, for "
+      "benchmark scripts without a plotting library.");
+  options.AddRequiredOption("input_path", &input_path, "the JSON spec");
+  options.AddDefaultOption("output_path", &output_path,
+                           "PNG to write (default: the spec's \"output\")");
+  if (!options.Parse(argc, argv)) return EXIT_SUCCESS;
+  const PlotSpec spec = ReadPlotSpecFile(input_path);
+  const std::string path = output_path.empty() ? spec.output_path : output_path;
+  DCSLAM_CHECK(!path.empty(), input_path << ": no \"output\" in the spec and "
+                                            "no --output_path");
+  WritePlotPng(path, spec.series, spec.options);
+  std::cout << "wrote " << path << "\n";
   return EXIT_SUCCESS;
 }
 

@@ -43,6 +43,8 @@ const std::vector<Command>& Commands() {
        "align a model to a reference by camera centres; report errors"},
       {"model_converter", dcslam::RunModelConverter,
        "convert a COLMAP sparse model between BIN and TXT"},
+      {"plot_figure", dcslam::RunPlotFigure,
+       "render a figure from a JSON spec (points, lines, bars) as PNG"},
       {"simulate_survey", dcslam::RunSimulateSurvey,
        "render a simulated dual-camera survey with exact ground truth"},
       {"synthetic_database", dcslam::RunSyntheticDatabase,
