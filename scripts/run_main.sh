@@ -13,8 +13,9 @@
 #   4. dcslam gcp_evaluator measures the model's accuracy on the AprilTag
 #      ground control points against DATASET/gcp.csv (inter-tag distances,
 #      regression, Helmert fit),
-#   5. stock COLMAP (CPU SIFT, sequential matching, mapper) reconstructs the
-#      documentation images and is scored against the truth,
+#   5. benchmarks/compare_sfm runs stock COLMAP (CPU SIFT; exhaustive and
+#      sequential matching, mapper) and DC-SLAM on the documentation images,
+#      scores each against the truth and prints the paper's Table I,
 #   6. COLMAP interop: a synthetic survey written by dcslam as a COLMAP
 #      database is reconstructed by `colmap mapper` and compared.
 set -euo pipefail
@@ -50,8 +51,9 @@ python3 scripts/unified_summary.py "$WS" "$DATASET"
 "$DCSLAM" gcp_evaluator --dataset_path "$DATASET" --workspace_path "$WS" \
   --overwrite 1
 # 5.
-python3 benchmarks/simulator/sfm_on_surveys.py --dataset_path "$DATASET" \
-  --output_path "$WS/colmap_sfm" --matcher sequential --dcslam "$DCSLAM"
+python3 benchmarks/compare_sfm --dataset_path "$DATASET" \
+  --output_path "$WS/compare_sfm" --dcslam "$DCSLAM" --rerun \
+  > "$WS/reports/compare_sfm.log"
 # 6. The camera is calibrated (prior focal length): keep intrinsics fixed,
 # as refining them on a near-planar downward survey trades focal length
 # against height.
@@ -73,8 +75,11 @@ echo "  localization:  $WS/localization/trajectory.txt (report: $WS/reports/loca
 echo "  documentation: $WS/fragments/ (report: $WS/reports/documentation_mapper.json)"
 echo "  unified model: $WS/sparse/0 (report: $WS/reports/dual_mapper.json, accuracy: $WS/reports/unified_accuracy.json)"
 echo "  GCP accuracy:  $WS/reports/gcp_evaluator.json (tables, mesh and plot: $WS/gcp/)"
-echo "  COLMAP on it:  $WS/colmap_sfm/summary.json"
+echo "  vs COLMAP:     $WS/compare_sfm/table.md (results.json, figures/)"
 echo "  interop check: $SYN/reports/model_comparer.json"
 echo "Open the localization keyframes with: colmap gui --database_path $WS/database.db --image_path $DATASET --import_path $WS/localization/sparse/0"
 echo "Open the unified documentation model with: colmap gui --database_path $WS/database.db --image_path $DATASET --import_path $WS/sparse/0"
-echo "Open COLMAP's model with: colmap gui --database_path $WS/colmap_sfm/lawn_seed1/colmap/database.db --image_path $DATASET --import_path $WS/colmap_sfm/lawn_seed1/colmap/sparse/0"
+RUN="$WS/compare_sfm/runs/$(basename "$DATASET")/colmap_exhaustive"
+echo "Open COLMAP's model with: colmap gui --database_path $RUN/database.db --image_path $DATASET --import_path $RUN/sparse/0"
+echo
+cat "$WS/compare_sfm/table.md"

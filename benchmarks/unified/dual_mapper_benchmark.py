@@ -26,24 +26,20 @@ Scores, against the simulator's truth:
     `dcslam model_comparer`, and its rotation error;
   - |estimated - true| clock offset (groundtruth/truth.yaml time_offset_s);
   - the extrinsic T_dl error (translation, rotation) against T_BS_cam2.
-With --colmap, stock COLMAP (CPU SIFT, exhaustive matching, mapper; see
-benchmarks/simulator/sfm_on_surveys.py) runs on the same documentation
-images once per survey, and the table gives its wall time over dual_mapper's.
+The comparison with stock COLMAP on the same images is
+benchmarks/compare_sfm.
 
 Example (from the repository root, after scripts/build.sh):
   benchmarks/unified/dual_mapper_benchmark.py --output_path /tmp/dual \
-      --scenes lawn,marsh --seeds 1,2,3 --colmap
+      --scenes lawn,marsh --seeds 1,2,3
 """
-import argparse
 import json
 import os
 import shutil
 import sys
-import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
-sys.path.insert(0, os.path.join(os.path.dirname(HERE), "simulator"))
 from benchmark_util import (extrinsic_error, map_localization_once,  # noqa
                             matrix_from_report, offset_prior,
                             parse_survey_arguments, read_truth, run,
@@ -84,18 +80,7 @@ def run_config(args, dcslam, dataset, base, workspace, extra, log):
             score_model(dcslam, dataset, workspace, log))
 
 
-def colmap_time(args, dataset, work, log):
-    from sfm_on_surveys import colmap_sfm  # noqa: E402
-    colmap_args = argparse.Namespace(matcher="exhaustive",
-                                     max_num_features=args.colmap_features,
-                                     min_model_size=10)
-    start = time.monotonic()
-    colmap_sfm(colmap_args, dataset, work, log)
-    return time.monotonic() - start
-
-
-def summarize(tag, config, wall, report, score, truth_offset, truth_tbs,
-              colmap_s):
+def summarize(tag, config, wall, report, score, truth_offset, truth_tbs):
     dt, dr = extrinsic_error(truth_tbs, matrix_from_report(report["T_BS_cam2"]))
     prior_dt, prior_dr = extrinsic_error(
         truth_tbs, matrix_from_report(report["T_BS_cam2_prior"]))
@@ -113,19 +98,17 @@ def summarize(tag, config, wall, report, score, truth_offset, truth_tbs,
         "extrinsic_error_m": dt, "extrinsic_error_deg": dr,
         "extrinsic_prior_error_m": prior_dt,
         "extrinsic_prior_error_deg": prior_dr,
-        "wall_s": wall, "colmap_s": colmap_s,
+        "wall_s": wall,
     }
 
 
 def print_table(results):
     print("| run | config | in one model | RMSE mm | max mm | prior off ms | "
-          "offset err ms | T_dl err mm / deg | (prior's) | wall s | "
-          "COLMAP s | ratio |")
-    print("|" + "---|" * 12)
+          "offset err ms | T_dl err mm / deg | (prior's) | wall s |")
+    print("|" + "---|" * 10)
     for r in results:
-        colmap = r["colmap_s"]
         print("| %s | %s | %d/%d (%.1f%%) | %.2f | %.2f | %.0f | %.2f | "
-              "%.1f / %.3f | %.1f / %.2f | %.0f | %s | %s |" % (
+              "%.1f / %.3f | %.1f / %.2f | %.0f |" % (
                   r["run"], r["config"], r["num_registered"], r["num_images"],
                   100 * r["registered_fraction"], 1e3 * r["position_rmse_m"],
                   1e3 * r["position_max_m"],
@@ -133,9 +116,7 @@ def print_table(results):
                   1e3 * abs(r["time_offset_error_s"]),
                   1e3 * r["extrinsic_error_m"], r["extrinsic_error_deg"],
                   1e3 * r["extrinsic_prior_error_m"],
-                  r["extrinsic_prior_error_deg"], r["wall_s"],
-                  "%.0f" % colmap if colmap else "-",
-                  "%.1fx" % (colmap / r["wall_s"]) if colmap else "-"))
+                  r["extrinsic_prior_error_deg"], r["wall_s"]))
 
 
 def main():
@@ -147,10 +128,6 @@ def main():
     parser.add_argument("--reuse", action="store_true",
                         help="score existing workspaces instead of mapping "
                         "again (their reported wall time is used)")
-    parser.add_argument("--colmap", action="store_true",
-                        help="time stock COLMAP on the same images")
-    parser.add_argument("--colmap_features", type=int, default=2000,
-                        help="SIFT features per image for COLMAP")
     args, dcslam, dataset_root = parse_survey_arguments(parser)
     errors = [0.0] + [float(e) for e in args.offset_errors_s.split(",") if e]
     results = []
@@ -158,10 +135,6 @@ def main():
         truth_offset, truth_tbs = read_truth(dataset)
         base = os.path.join(args.output_path, tag + "_localization")
         localization_s = map_localization_once(dcslam, dataset, base, log)
-        colmap_s = None
-        if args.colmap:
-            colmap_s = colmap_time(args, dataset, os.path.join(
-                args.output_path, tag + "_colmap"), log)
         for error in errors:
             for config in args.configs.split(","):
                 extra = list(CONFIGS[config])
@@ -176,8 +149,7 @@ def main():
                                                  workspace, extra, log)
                 wall += localization_s
                 results.append(summarize(tag, name, wall, report, score,
-                                         truth_offset, truth_tbs,
-                                         colmap_s))
+                                         truth_offset, truth_tbs))
                 print_table(results[-1:])
                 sys.stdout.flush()
     print()
