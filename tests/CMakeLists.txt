@@ -77,3 +77,22 @@ dcslam_add_test(NAME gcp_evaluator_test SRCS gcp_evaluator_test.cc
                 LABELS integration TIMEOUT 600 FIXTURES_REQUIRED tiny_dual
                 ENVIRONMENT DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY}
                             DCSLAM_TINY_DUAL_WORKSPACE=${DCSLAM_TINY_DUAL_WORKSPACE})
+
+# benchmarks/compare_sfm: its Python helpers, and DC-SLAM's row of the
+# comparison on the tiny survey (COLMAP's rows are left to benchmarks: ~17
+# minutes on 2 cores).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME compare_sfm_unit_test
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_sfm_test.py)
+set_tests_properties(compare_sfm_unit_test PROPERTIES
+  LABELS integration TIMEOUT 120 FIXTURES_REQUIRED "tiny_survey;tiny_dual"
+  ENVIRONMENT "DCSLAM_TINY_SURVEY=${DCSLAM_TINY_SURVEY};DCSLAM_TINY_DUAL_WORKSPACE=${DCSLAM_TINY_DUAL_WORKSPACE}")
+add_test(NAME compare_sfm_dcslam_test
+         COMMAND ${Python3_EXECUTABLE} ${DCSLAM_SOURCE_DIR}/benchmarks/compare_sfm
+                 --dataset_path ${DCSLAM_TINY_SURVEY}
+                 --output_path ${CMAKE_BINARY_DIR}/fixtures/compare_sfm_tiny
+                 --methods dcslam --rerun --dcslam $<TARGET_FILE:dcslam>)
+# All images in one model with correct geometry, in the printed Table I.
+set_tests_properties(compare_sfm_dcslam_test PROPERTIES
+  LABELS integration TIMEOUT 600 FIXTURES_REQUIRED tiny_survey
+  PASS_REGULAR_EXPRESSION "\\| tiny_lawn \\| 100% / Y \\|")
