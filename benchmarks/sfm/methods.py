@@ -2,6 +2,7 @@
 sequential matching, and DC-SLAM's dual_mapper. Each returns a result row
 (see benchmarks/compare_sfm) with registration, geometry, wall time and
 peak memory."""
+import fcntl
 import json
 import os
 
@@ -41,17 +42,21 @@ def _gcp(dcslam, dataset, model, work, log):
 
 def features_for(dataset, work, settings, log):
     """COLMAP feature extraction, once per dataset and shared by both COLMAP
-    methods (its time is counted in each); reused if done before."""
+    methods (its time is counted in each); reused if done before. A lock
+    file makes concurrent compare_sfm runs wait for one extraction."""
+    os.makedirs(work, exist_ok=True)
     stamp = os.path.join(work, "extraction.json")
-    if os.path.exists(stamp):
-        with open(stamp) as f:
-            return json.load(f)
-    images = documentation_images(dataset)
-    step = extract(dataset, images, work, settings, log)
-    step["database"] = os.path.join(work, "database.db")
-    with open(stamp, "w") as f:
-        json.dump(step, f)
-    return step
+    with open(os.path.join(work, "extraction.lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if os.path.exists(stamp):
+            with open(stamp) as f:
+                return json.load(f)
+        images = documentation_images(dataset)
+        step = extract(dataset, images, work, settings, log)
+        step["database"] = os.path.join(work, "database.db")
+        with open(stamp, "w") as f:
+            json.dump(step, f)
+        return step
 
 
 def run_colmap(method, dataset, run_dir, settings, context):
