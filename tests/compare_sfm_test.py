@@ -38,6 +38,16 @@ class ModelReader(unittest.TestCase):
             self.assertEqual(scoring.read_image_names(d),
                              ["cam2/data/a.jpg", "cam2/data/b.jpg"])
 
+    def test_text_with_an_image_without_points(self):
+        with tempfile.TemporaryDirectory() as d:
+            with open(os.path.join(d, "images.txt"), "w") as f:
+                f.write("# Image list with two lines of data per image:\n"
+                        "1 1 0 0 0 0 0 0 1 a.jpg\n"
+                        "\n"  # No 2D points.
+                        "2 1 0 0 0 0 0 0 1 b.jpg\n"
+                        "1.5 2.5 -1\n")
+            self.assertEqual(scoring.read_image_names(d), ["a.jpg", "b.jpg"])
+
     @unittest.skipUnless(os.path.isdir(os.path.join(MAPPED, "sparse", "0")),
                          "no dual-mapped tiny survey (fixture tiny_dual)")
     def test_model_dcslam_wrote(self):
@@ -60,11 +70,12 @@ class Extrapolation(unittest.TestCase):
         self.assertAlmostEqual(scaling.extrapolate(r, 2), 10 + 190 + 40)
 
     def test_sequential_and_dcslam_are_linear_per_image(self):
+        # 10 images: 10 x (9 + log2 10) = 123.22 pairs; 40 images:
+        # 40 x (10 + log2 40) = 612.88 pairs, at 10 s / 123.22 pairs.
         r = self.row("colmap_sequential",
                      {"feature_extractor": 5, "matcher": 10, "mapper": 20})
-        pairs = lambda k: k * (min(10, k - 1) + __import__("math").log2(k))
         self.assertAlmostEqual(scaling.extrapolate(r, 4),
-                               20 + 10 / pairs(10) * pairs(40) + 80)
+                               20 + 10 * 612.8771 / 123.2193 + 80, places=3)
         d = self.row("dcslam", {"dual_mapper": 30})
         self.assertAlmostEqual(scaling.extrapolate(d, 3), 90)
 

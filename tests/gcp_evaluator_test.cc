@@ -91,7 +91,7 @@ TEST_F(GcpEvaluatorTest, MappedModelMatchesTheTruth) {
   EXPECT_GT(r.at("r2").AsDouble(), 0.999);
   EXPECT_LT(r.at("helmert").at("rms_m").AsDouble(), 0.004);
   EXPECT_NEAR(r.at("side_length").at("mean_relative_error").AsDouble(), 0.0,
-              0.03);
+              0.005);
   EXPECT_TRUE(r.at("warnings").size() == 0) << r.at("warnings").Dump();
 
   // Outputs: mesh, tables, plot, georeferenced model.
@@ -120,20 +120,29 @@ TEST_F(GcpEvaluatorTest, MappedModelMatchesTheTruth) {
   }
   EXPECT_LT(std::sqrt(sum_sq / geo.images.size()), 0.006);
   if (HasColmap()) {  // COLMAP reads the georeferenced model.
-    EXPECT_EQ(RunShell("colmap model_analyzer --path " + ws +
-                           "/gcp/georeferenced",
-                       &out),
-              0)
+    EXPECT_EQ(
+        RunShell("colmap model_analyzer --path " + ws + "/gcp/georeferenced",
+                 &out),
+        0)
         << out;
-    EXPECT_NE(out.find("Registered images: " +
-                       std::to_string(geo.images.size())),
-              std::string::npos)
+    EXPECT_NE(
+        out.find("Registered images: " + std::to_string(geo.images.size())),
+        std::string::npos)
         << out;
   }
 
-  // A rerun into the same workspace is refused without --overwrite.
+  // A rerun into the same workspace is refused without --overwrite, and
+  // evaluating the command's own output (which it replaces) always.
   EXPECT_NE(Evaluate(ws, "", &out), 0);
   EXPECT_NE(out.find("--overwrite"), std::string::npos) << out;
+  EXPECT_NE(
+      RunShell(DcslamBinary() + " gcp_evaluator --dataset_path " + survey_ +
+                   " --workspace_path " + ws + " --overwrite 1 --input_path " +
+                   ws + "/gcp/georeferenced",
+               &out),
+      0);
+  EXPECT_NE(out.find("replaces"), std::string::npos) << out;
+  EXPECT_TRUE(ExistsDir(ws + "/gcp/georeferenced"));
 }
 
 // Back-projection from the true poses onto a mesh of the map's points in the
@@ -239,6 +248,7 @@ TEST_F(GcpEvaluatorTest, EmptyMapIsAClearError) {
             0);
   EXPECT_NE(out.find(dir + "/empty"), std::string::npos) << out;
   EXPECT_NE(out.find("no 3D points"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/ws/gcp"));
 }
 
 }  // namespace

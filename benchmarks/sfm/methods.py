@@ -6,8 +6,8 @@ import fcntl
 import json
 import os
 
-from colmap_runs import (documentation_images, extract, match_and_map,
-                         model_dirs, run_measured)
+from colmap_runs import (EXTRACTION_KEYS, documentation_images, extract,
+                         match_and_map, model_dirs, run_measured)
 from scoring import score_models
 
 METHODS = ("colmap_exhaustive", "colmap_sequential", "dcslam")
@@ -40,20 +40,25 @@ def _gcp(dcslam, dataset, model, work, log):
             "mean_abs_relative_error": r["mean_abs_relative_error"]}
 
 
-def features_for(dataset, work, settings, log):
+def features_for(dataset, work, settings, rerun, log):
     """COLMAP feature extraction, once per dataset and shared by both COLMAP
-    methods (its time is counted in each); reused if done before. A lock
-    file makes concurrent compare_sfm runs wait for one extraction."""
+    methods (its time is counted in each); reused if done before with the
+    same extraction settings, unless rerun. A lock file makes concurrent
+    compare_sfm runs wait for one extraction."""
     os.makedirs(work, exist_ok=True)
     stamp = os.path.join(work, "extraction.json")
+    wanted = {k: v for k, v in settings.items() if k.startswith(EXTRACTION_KEYS)}
     with open(os.path.join(work, "extraction.lock"), "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if os.path.exists(stamp):
+        if os.path.exists(stamp) and not rerun:
             with open(stamp) as f:
-                return json.load(f)
+                step = json.load(f)
+            if step.get("settings") == wanted:
+                return step
         images = documentation_images(dataset)
         step = extract(dataset, images, work, settings, log)
         step["database"] = os.path.join(work, "database.db")
+        step["settings"] = wanted
         with open(stamp, "w") as f:
             json.dump(step, f)
         return step
@@ -65,7 +70,7 @@ def run_colmap(method, dataset, run_dir, settings, context):
     log = os.path.join(work, "log.txt")
     os.makedirs(work, exist_ok=True)
     features = features_for(dataset, os.path.join(run_dir, "colmap_features"),
-                            settings, log)
+                            settings, context.get("rerun", False), log)
     steps = {"feature_extractor": {k: features[k] for k in
                                    ("wall_s", "peak_rss_mb")}}
     steps.update(match_and_map(dataset, features["database"], work, matcher,
@@ -90,7 +95,7 @@ def run_dcslam(dataset, run_dir, extra_args, context):
 
 def _finish(method, dataset, work, models, steps, context, log):
     images = documentation_images(dataset)
-    row = {"method": method}
+    row = {"method": method, "config": context["config"][method]}
     if context.get("score", True):
         row.update(score_models(context["dcslam"], dataset, models, images,
                                 context["patch_m"], _runner(log)))
@@ -108,10 +113,25 @@ def _finish(method, dataset, work, models, steps, context, log):
     return row
 
 
-def cached(run_dir, method):
-    """The row of an earlier finished run of `method` in run_dir, or None."""
+def cached(run_dir, method, config):
+    """The row of an earlier finished run of `method` in run_dir with the
+    same `config` (settings, extra arguments), or None."""
     path = os.path.join(run_dir, method, "result.json")
     if os.path.exists(path):
         with open(path) as f:
-            return json.load(f)
+            row = json.load(f)
+        if row.get("config") == config:
+            return row
     return None
+
+
+def failed(method, dataset, error, config):
+    """The row of a method that failed on a dataset: nothing registered."""
+    n = len(documentation_images(dataset))
+    return {"method": method, "config": config, "error": str(error),
+            "num_images": n, "num_models": 0, "num_registered": 0,
+            "registered_pct": 0.0, "largest_model_registered": 0,
+            "largest_model_pct": 0.0, "largest_model_path": None,
+            "position_rmse_m": None, "position_max_m": None,
+            "geometry_correct": False, "steps": {}, "wall_time_s": None,
+            "peak_rss_mb": None}

@@ -4,6 +4,7 @@ import os
 import platform
 
 from figures import LABELS
+from scoring import MAX_FRACTION, RMSE_FRACTION
 
 
 def machine():
@@ -56,13 +57,14 @@ def details(rows):
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append("| %s | %s | %d | %d (%.1f%%) | %d (%.1f%%) | %d | %s | "
-                     "%s | %.0f | %.0f | %s |" % (
+                     "%s | %s | %s | %s |" % (
                          r["survey"], LABELS[r["method"]], r["num_images"],
                          r["num_registered"], r["registered_pct"],
                          r["largest_model_registered"], r["largest_model_pct"],
                          r["num_models"], _yn(r["geometry_correct"]),
                          _mm(r.get("position_rmse_m")),
-                         r["wall_time_s"], r["peak_rss_mb"],
+                         _num(r["wall_time_s"], "%.0f") if "error" not in r
+                         else "failed", _num(r["peak_rss_mb"], "%.0f"),
                          _num(r.get("dcslam_time_ratio"), "%.3f")))
     return lines
 
@@ -117,8 +119,9 @@ def write_table(path, results, surveys, methods):
                  if settings["dual_mapper_args"] else ""), "",
              "Geometry correct: the largest model holds at least half of "
              "the images and, after a Sim3 alignment to the true poses, its "
-             "camera RMSE is below 2% and its largest camera error below 5% "
-             "of the patch size (docs/compare_sfm.md).", "",
+             "camera RMSE is below %g%% and its largest camera error below "
+             "%g%% of the patch size (docs/compare_sfm.md)." % (
+                 100 * RMSE_FRACTION, 100 * MAX_FRACTION), "",
              "Registered % (all models, as the paper counts SfM) / geometry "
              "correct:", ""]
     lines += table_one(rows, surveys, methods)

@@ -21,15 +21,13 @@ def crop_dataset(dataset, fraction, out):
     ground truth). Reused if there."""
     if os.path.exists(os.path.join(out, "cam2", "data.csv")):
         return out
-    first, last = None, None
-    for cam in ("cam0", "cam2"):
-        for line in _rows(os.path.join(dataset, cam, "data.csv")):
-            if line.startswith("#"):
-                continue
-            t = int(line.split(",")[0])
-            first = t if first is None else min(first, t)
-            last = t if last is None else max(last, t)
-    end = first + fraction * (last - first)
+    # Each camera keeps the first `fraction` of its own time span: the
+    # documentation camera has its own clock.
+    def span(cam):
+        times = [int(l.split(",")[0]) for l in
+                 _rows(os.path.join(dataset, cam, "data.csv"))
+                 if not l.startswith("#")]
+        return min(times), max(times)
     for cam in ("cam0", "cam1", "cam2"):
         src = os.path.join(dataset, cam)
         if not os.path.isdir(src):
@@ -41,6 +39,8 @@ def crop_dataset(dataset, fraction, out):
         link = os.path.join(dst, "data")
         if not os.path.exists(link):
             os.symlink(os.path.abspath(os.path.join(src, "data")), link)
+        first, last = span("cam0" if cam == "cam1" else cam)
+        end = first + fraction * (last - first)
         kept = [l for l in _rows(os.path.join(src, "data.csv"))
                 if l.startswith("#") or int(l.split(",")[0]) <= end]
         with open(os.path.join(dst, "data.csv"), "w") as f:
@@ -82,10 +82,14 @@ def scaling_points(rows_by_fraction, factors):
     curves = {}
     for fraction in sorted(rows_by_fraction):
         for row in rows_by_fraction[fraction]:
+            if row["wall_time_s"] is None:  # Failed.
+                continue
             curves.setdefault(row["method"], []).append(
                 (row["num_images"], row["wall_time_s"], False))
     top = rows_by_fraction[max(rows_by_fraction)]
     for row in top:
+        if row["wall_time_s"] is None:
+            continue
         for factor in factors:
             curves[row["method"]].append(
                 (factor * row["num_images"], extrapolate(row, factor), True))

@@ -34,9 +34,11 @@ def read_image_names(model):
             (num_points,) = struct.unpack_from("<Q", data, offset)
             offset += 8 + num_points * 24
         return names
+    # Two lines per image; the second (its 2D points) may be empty.
     with open(os.path.join(model, "images.txt")) as f:
-        lines = [l for l in f if l.strip() and not l.startswith("#")]
-    return [lines[i].split()[9] for i in range(0, len(lines), 2)]
+        lines = [l for l in f if not l.startswith("#")]
+    return [lines[i].split()[9] for i in range(0, len(lines) - 1, 2)
+            if lines[i].strip()]
 
 
 def compare(dcslam, model, reference, out_prefix, run):

@@ -23,9 +23,10 @@ Json ModelComparison::ToJson() const {
   j["aligned"] = aligned;
   j["scale"] = reference_from_model.scale;
   j["reference_extent_m"] = reference_extent_m;
-  j["position_rmse_m"] = position_rmse_m;
-  j["position_max_m"] = position_max_m;
-  j["rotation_median_deg"] = rotation_median_deg;
+  // Errors exist only for an aligned model (null, not 0, otherwise).
+  j["position_rmse_m"] = aligned ? Json(position_rmse_m) : Json();
+  j["position_max_m"] = aligned ? Json(position_max_m) : Json();
+  j["rotation_median_deg"] = aligned ? Json(rotation_median_deg) : Json();
   return j;
 }
 

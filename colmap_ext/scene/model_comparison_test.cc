@@ -45,7 +45,10 @@ TEST(ModelComparison, TooFewCommonImages) {
   const Reconstruction truth = SynthesizeScene(SyntheticSceneOptions());
   Reconstruction model = truth;
   for (auto& [id, image] : model.images) image.name = "other/" + image.name;
-  EXPECT_FALSE(CompareModels(model, truth, ModelComparisonOptions()).aligned);
+  const ModelComparison cmp =
+      CompareModels(model, truth, ModelComparisonOptions());
+  EXPECT_FALSE(cmp.aligned);
+  EXPECT_TRUE(cmp.ToJson().at("position_rmse_m").is_null());
 }
 
 }  // namespace

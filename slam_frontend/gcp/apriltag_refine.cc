@@ -16,8 +16,11 @@ constexpr double kProfileStep = 0.25;
 constexpr double kRangeCellFraction = 0.45;
 constexpr double kMinRange = 0.75;
 constexpr double kMaxRange = 4.0;
-// A profile must rise by this many grey levels to count as an edge sample.
+// A profile must rise by this many grey levels to count as an edge sample;
+// in linear light (sRGB decoded) dark steps are compressed, e.g. sRGB
+// 10 -> 45 becomes 0.8 -> 6.6, hence the lower bound there.
 constexpr double kMinContrast = 8.0;
+constexpr double kMinLinearContrast = 2.5;
 
 struct Line {
   Eigen::Vector2d point;
@@ -79,7 +82,9 @@ bool EdgeOffset(const Samples& image, const Eigen::Vector2d& base,
       moment += d * n;
       second += d * n * n;
     }
-    if (weight_sum < kMinContrast) return false;
+    if (weight_sum < (image.to_linear ? kMinLinearContrast : kMinContrast)) {
+      return false;
+    }
     center = moment / weight_sum;
     const double spread =
         std::sqrt(std::max(0.0, second / weight_sum - center * center));

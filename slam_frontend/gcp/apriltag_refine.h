@@ -24,7 +24,7 @@ namespace dcslam {
 // `to_linear` (256 entries, or nullptr for the identity) maps grey levels
 // to linear light before sampling. Cameras blur in linear light and then
 // encode (sRGB), which moves the derivative's centroid towards the dark
-// side: on the simulator's blurred sRGB images tags came out 0.6% small
+// side: on the simulator's blurred sRGB images tags came out 0.74% small
 // (0.36 px per corner) without it.
 bool RefineAprilTagCorners(const cv::Mat& gray8, int width_at_border,
                            bool reversed_border,

@@ -14,6 +14,8 @@ std::optional<Sim3d> Umeyama(const std::map<int, Eigen::Vector3d>& estimated,
                              int skip_id) {
   std::vector<Eigen::Vector3d> src, dst;
   for (const auto& [id, xyz] : estimated) {
+    DCSLAM_CHECK(reference.count(id),
+                 "tag " << id << " has no reference position");
     if (id == skip_id) continue;
     src.push_back(xyz);
     dst.push_back(reference.at(id));

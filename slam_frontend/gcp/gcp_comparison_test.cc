@@ -132,6 +132,7 @@ TEST(FitHelmert, RecoversSimilarityAndLeaveOneOut) {
       1e-6);
   EXPECT_GT(fit->residuals[4].residual.norm(), 0.05);
   EXPECT_LT(fit->residuals[4].residual.norm(), 0.1);
+  EXPECT_GT(fit->residuals[4].residual.x(), 0.0);  // Towards the survey.
   ASSERT_TRUE(fit->leave_one_out_rms.has_value());
   EXPECT_GT(*fit->leave_one_out_rms, fit->rms);
   // Without the disturbance the fit is exact.

@@ -19,6 +19,15 @@
 namespace dcslam {
 namespace {
 
+// True if `path` is `dir` or lies below it.
+bool IsInside(const std::string& path, const std::string& dir) {
+  std::error_code ec;
+  const auto p = std::filesystem::weakly_canonical(path, ec).string();
+  const auto d = std::filesystem::weakly_canonical(dir, ec).string();
+  return p == d || (p.size() > d.size() && p.compare(0, d.size(), d) == 0 &&
+                    p[d.size()] == '/');
+}
+
 int ResolveThreads(int num_threads) {
   if (num_threads > 0) return num_threads;
   return std::max(1u, std::thread::hardware_concurrency());
@@ -184,34 +193,46 @@ ImageDetections DetectTagsInModel(const Reconstruction& model,
   std::vector<const Image*> images;
   for (const auto& [id, image] : model.images) images.push_back(&image);
   ImageDetections detections;
+  std::vector<std::string> found_warnings;
   std::mutex mutex;
   std::atomic<size_t> next{0};
   ProgressReporter progress("gcp_evaluator: detecting tags",
                             static_cast<int64_t>(images.size()));
   AprilTagDetectorOptions per_thread = options;
   per_thread.num_threads = 1;
-  auto work = [&]() {
-    const AprilTagDetector detector(per_thread);
+  // Detectors are built here, so their errors reach the caller; a failure
+  // on one image becomes a warning (an exception in a worker would abort).
+  const int n = std::min<int>(ResolveThreads(num_threads),
+                              std::max<size_t>(1, images.size()));
+  std::vector<AprilTagDetector> detectors;
+  for (int t = 0; t < n; ++t) detectors.emplace_back(per_thread);
+  auto work = [&](const AprilTagDetector& detector) {
     for (size_t k = next++; k < images.size(); k = next++) {
       const Image& image = *images[k];
       std::string warning;
-      std::vector<AprilTagDetection> found =
-          DetectInImage(detector, image, model.cameras.at(image.camera_id),
-                        image_path, &warning);
+      std::vector<AprilTagDetection> found;
+      try {
+        found =
+            DetectInImage(detector, image, model.cameras.at(image.camera_id),
+                          image_path, &warning);
+      } catch (const std::exception& e) {
+        warning = JoinPaths(image_path, image.name) + ": " + e.what();
+      }
       std::lock_guard<std::mutex> lock(mutex);
-      if (!warning.empty()) warnings->push_back(warning);
+      if (!warning.empty()) found_warnings.push_back(warning);
       if (!found.empty()) detections[image.image_id] = std::move(found);
       progress.Increment();
     }
   };
-  const int n = std::min<int>(ResolveThreads(num_threads),
-                              std::max<size_t>(1, images.size()));
   std::vector<std::thread> threads;
-  for (int t = 1; t < n; ++t) threads.emplace_back(work);
-  work();
+  for (int t = 1; t < n; ++t)
+    threads.emplace_back(work, std::cref(detectors[t]));
+  work(detectors[0]);
   for (std::thread& t : threads) t.join();
   progress.Finish();
-  std::sort(warnings->begin(), warnings->end());
+  std::sort(found_warnings.begin(), found_warnings.end());
+  warnings->insert(warnings->end(), found_warnings.begin(),
+                   found_warnings.end());
   return detections;
 }
 
@@ -258,12 +279,19 @@ Json RunGcpEvaluator(const Workspace& workspace,
                                  : ReadGcpCsv(run.reference_path);
   DCSLAM_CHECK(ExistsDir(run.model_path),
                run.model_path << ": no such model folder");
+  const std::string out_dir = JoinPaths(workspace.path(), "gcp");
+  for (const std::string& input : {run.model_path, run.reference_path}) {
+    DCSLAM_CHECK(input.empty() || !IsInside(input, out_dir),
+                 input << ": inside " << out_dir
+                       << ", which gcp_evaluator replaces; copy it elsewhere");
+  }
   const Reconstruction model = ReadModel(run.model_path);
   const Timer total;
   Timer timer;
   const SurfaceMesh mesh = FitModelSurface(model, run.model_path, options);
-  // Created only now, so bad input leaves the workspace unchanged.
-  const std::string out_dir = JoinPaths(workspace.path(), "gcp");
+  // Replaced only now, so bad input leaves the workspace unchanged; the
+  // folder is the command's own (claimed above, so this needs --overwrite).
+  std::filesystem::remove_all(out_dir);
   CreateDirs(out_dir);
   WriteMeshPly(JoinPaths(out_dir, "mesh.ply"), mesh);
   run.timings["mesh_s"] = timer.ElapsedSeconds();
@@ -286,9 +314,6 @@ Json RunGcpEvaluator(const Workspace& workspace,
   }
   WriteTagsCsv(JoinPaths(out_dir, "tags.csv"), run.tags, run.comparison);
   const std::string georeferenced = JoinPaths(out_dir, "georeferenced");
-  if (std::filesystem::exists(georeferenced)) {
-    std::filesystem::remove_all(georeferenced);  // Only with --overwrite.
-  }
   run.georeferenced = options.write_georeferenced && run.comparison &&
                       run.comparison->helmert.has_value();
   if (run.georeferenced) {

@@ -210,8 +210,9 @@ SurfaceMesh SurfaceMesh::Fit(const std::vector<Eigen::Vector3d>& points,
                           ? options.cell_size
                           : AutomaticCellSize(grid_points, lo, extent, options);
   mesh.cell_size_ = cell;
-  const double cols = std::floor(extent.x() / cell) + 2;
-  const double rows = std::floor(extent.y() / cell) + 2;
+  // Vertices from lo - c/2 to at least hi + c/2.
+  const double cols = std::ceil(extent.x() / cell) + 2;
+  const double rows = std::ceil(extent.y() / cell) + 2;
   DCSLAM_CHECK(cols * rows <= kMaxVertices, "a mesh with cell size "
                                                 << cell << " would have "
                                                 << cols << " x " << rows

@@ -70,6 +70,7 @@ TEST(SurfaceMesh, FlatGroundWithOutliers) {
   EXPECT_LT(mesh.cell_size(), 0.1);
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> ux(0.2, 3.8), uy(0.2, 2.8);
+  double base = 0.0;
   for (int k = 0; k < 200; ++k) {
     const Eigen::Vector3d x(ux(rng), uy(rng), 0.0);
     const auto h = mesh.HeightAt(x);
@@ -77,6 +78,10 @@ TEST(SurfaceMesh, FlatGroundWithOutliers) {
     const auto hit = mesh.IntersectRay(Eigen::Vector3d(x.x(), x.y(), 1.7),
                                        -Eigen::Vector3d::UnitZ());
     ASSERT_TRUE(hit.has_value());
+    // HeightAt is above the mesh's base plane, here z = const up to the
+    // plane fit's tilt (~1e-4 rad).
+    if (k == 0) base = hit->z() - *h;
+    EXPECT_NEAR(hit->z() - *h, base, 3e-4);
     // Robust heights ignore the 10% of points above the ground.
     EXPECT_NEAR(hit->z(), 0.2, 0.001);
     EXPECT_NEAR(hit->x(), x.x(), 1e-9);
@@ -157,6 +162,31 @@ TEST(SurfaceMesh, HolesAreFilledOnlyWhenSmall) {
   EXPECT_FALSE(mesh.IntersectRay(Eigen::Vector3d(-5, 1, 1), down));
 }
 
+// The grid reaches past the points on every side, whatever the extent's
+// fraction of a cell.
+TEST(SurfaceMesh, CoversTheWholeExtent) {
+  const HeightFn flat = [](double, double) { return 0.0; };
+  for (const double cell : {0.03, 0.037, 0.049}) {
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i <= 100; ++i) {
+      for (int j = 0; j <= 60; ++j) points.emplace_back(0.01 * i, 0.01 * j, 0);
+    }
+    SurfaceMeshOptions options;
+    options.cell_size = cell;
+    const SurfaceMesh mesh =
+        SurfaceMesh::Fit(points, {Eigen::Vector3d(0.5, 0.3, 1)}, options);
+    for (const Eigen::Vector2d& xy :
+         {Eigen::Vector2d(0.999, 0.599), Eigen::Vector2d(0.001, 0.001),
+          Eigen::Vector2d(0.999, 0.001), Eigen::Vector2d(0.001, 0.599)}) {
+      const auto hit = mesh.IntersectRay(Eigen::Vector3d(xy.x(), xy.y(), 1),
+                                         -Eigen::Vector3d::UnitZ());
+      ASSERT_TRUE(hit.has_value())
+          << "cell " << cell << " at " << xy.x() << ", " << xy.y();
+      EXPECT_NEAR(hit->z(), flat(xy.x(), xy.y()), 1e-6);
+    }
+  }
+}
+
 TEST(SurfaceMesh, TriangulateIsConsistent) {
   const auto points = SamplePoints(kWavy, 2, 1, 5000, 0.001, 0.0, 7);
   const SurfaceMesh mesh =
@@ -164,6 +194,7 @@ TEST(SurfaceMesh, TriangulateIsConsistent) {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> faces;
   mesh.Triangulate(&vertices, &faces);
+  size_t num_steep = 0;
   EXPECT_EQ(faces.size(), mesh.NumTriangles());
   EXPECT_EQ(vertices.size(),
             mesh.NumSupportedVertices() + mesh.NumFilledVertices());
@@ -174,8 +205,13 @@ TEST(SurfaceMesh, TriangulateIsConsistent) {
     }
     const Eigen::Vector3d n = (vertices[f[1]] - vertices[f[0]])
                                   .cross(vertices[f[2]] - vertices[f[0]]);
-    EXPECT_GT(n.normalized().dot(mesh.Up()), 0.9);  // Faces point up.
+    const double up = n.normalized().dot(mesh.Up());
+    EXPECT_GT(up, 0.0);  // Faces point up (winding).
+    // The wavy ground slopes by < 5 degrees; the half-cell rim beyond the
+    // points is extrapolated from one side and may tilt more.
+    num_steep += up < 0.99;
   }
+  EXPECT_LT(num_steep, faces.size() / 10);
   const Json summary = mesh.Summary();
   EXPECT_EQ(summary.at("num_triangles").AsInt(),
             static_cast<int64_t>(faces.size()));

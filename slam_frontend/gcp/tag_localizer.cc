@@ -159,8 +159,10 @@ void Summarize(const TagLocalizerOptions& options, TagEstimate* tag) {
 }  // namespace
 
 void TagLocalizerOptions::Check() const {
-  DCSLAM_CHECK(outlier_mad_factor > 0.0,
-               "GcpEvaluator.outlier_mad_factor must be > 0");
+  // >= 1 keeps at least half of the views (the bound is then >= the median
+  // distance), so a tag always has inliers.
+  DCSLAM_CHECK(outlier_mad_factor >= 1.0,
+               "GcpEvaluator.outlier_mad_factor must be >= 1");
   DCSLAM_CHECK(min_outlier_distance >= 0.0,
                "GcpEvaluator.min_outlier_distance must be >= 0");
   DCSLAM_CHECK(min_views >= 1, "GcpEvaluator.min_views must be >= 1");

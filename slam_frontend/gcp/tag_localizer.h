@@ -32,7 +32,7 @@ struct TagLocalizerOptions {
   // parallax) fall back to the mesh. Views are always back-projected onto
   // the mesh to reject outliers. Triangulation is the default: on the
   // small marsh surveys, whose relief the mesh smooths, the Helmert RMS
-  // against the true tag centres fell from 2.9 / 1.9 mm to 0.7 / 1.2 mm
+  // against the true tag centres fell from 2.8 / 1.9 mm to 0.7 / 1.2 mm
   // and the tag sides from 0.159-0.170 m to 0.160 m (docs/gcp.md).
   std::string position_source = "triangulation";
   // Rays spanning less parallax than this do not triangulate.

@@ -242,7 +242,7 @@ TEST(TagLocalizerOptions, Check) {
   o.min_views = 0;
   EXPECT_THROW(o.Check(), Error);
   o = TagLocalizerOptions();
-  o.outlier_mad_factor = 0;
+  o.outlier_mad_factor = 0.5;
   EXPECT_THROW(o.Check(), Error);
   o = TagLocalizerOptions();
   o.position_source = "centroid";
