@@ -113,6 +113,20 @@ def map_localization_once(dcslam, dataset, base, log):
         return json.load(f)["wall_time_s"]
 
 
+def truth_scalar(dataset, key):
+    """The text of a top-level `key: value` line of a simulated survey's
+    groundtruth/truth.yaml (no YAML module needed), or None if the file or
+    the key is missing."""
+    path = os.path.join(dataset, "groundtruth", "truth.yaml")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        for line in f:
+            if line.startswith(key + ":"):
+                return line.split(":", 1)[1].split("#")[0].strip()
+    return None
+
+
 def read_truth(dataset):
     """time_offset_s and the T_BS_cam2 rows (4x4, row-major lists) of a
     simulated survey's groundtruth/truth.yaml (no YAML module needed)."""
@@ -121,10 +135,7 @@ def read_truth(dataset):
         sys.exit("ERROR: %s: missing (not a simulated survey)" % path)
     with open(path) as f:
         text = f.read()
-    offset = None
-    for line in text.splitlines():
-        if line.startswith("time_offset_s:"):
-            offset = float(line.split(":")[1])
+    offset = float(truth_scalar(dataset, "time_offset_s"))
     block = text[text.index("T_BS_cam2:"):]
     data = block[block.index("[") + 1:block.index("]")]
     values = [float(v) for v in data.replace("\n", " ").split(",")]

@@ -36,7 +36,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 from benchmark_util import (parse_survey_arguments, run,  # noqa: E402
-                            survey_argument_parser, surveys)
+                            survey_argument_parser, surveys, truth_scalar)
 
 REFERENCES = {
     "survey": "gcp.csv",
@@ -47,11 +47,8 @@ CONFIGS = [("survey", "triangulation"), ("truth", "triangulation"),
 
 
 def tag_size(dataset):
-    with open(os.path.join(dataset, "groundtruth", "truth.yaml")) as f:
-        for line in f:
-            if line.startswith("tag_size_m:"):
-                return float(line.split(":")[1])
-    return 0.0
+    value = truth_scalar(dataset, "tag_size_m")
+    return float(value) if value else 0.0
 
 
 def map_survey(dcslam, dataset, workspace, extra, log):

@@ -14,6 +14,8 @@ import json
 import os
 import struct
 
+from benchmark_util import truth_scalar
+
 RMSE_FRACTION = 0.02
 MAX_FRACTION = 0.05
 
@@ -110,13 +112,10 @@ def score_models(dcslam, dataset, models, images, patch_m, run):
 def patch_size(dataset):
     """The larger side of the simulated patch (groundtruth/truth.yaml), or
     None without one."""
-    path = os.path.join(dataset, "groundtruth", "truth.yaml")
-    if not os.path.exists(path):
+    if not os.path.exists(os.path.join(dataset, "groundtruth", "truth.yaml")):
         return None
-    with open(path) as f:
-        for line in f:
-            if line.startswith("patch_size_m:"):
-                values = line.split(":", 1)[1].strip().strip("[]").split(",")
-                return max(float(v) for v in values)
-    raise SystemExit("ERROR: %s/groundtruth/truth.yaml has no patch_size_m"
-                     % dataset)
+    value = truth_scalar(dataset, "patch_size_m")
+    if value is None:
+        raise SystemExit("ERROR: %s/groundtruth/truth.yaml has no "
+                         "patch_size_m" % dataset)
+    return max(float(v) for v in value.strip("[]").split(","))
