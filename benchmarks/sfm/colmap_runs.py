@@ -61,13 +61,21 @@ def documentation_images(dataset):
     return names
 
 
+def remove_database(database):
+    """Removes a database with the -wal/-shm/-journal files a killed COLMAP
+    leaves beside it; SQLite would replay a stale -wal into a new file."""
+    for path in (database, database + "-wal", database + "-shm",
+                 database + "-journal"):
+        if os.path.exists(path):
+            os.remove(path)
+
+
 def extract(dataset, images, work, settings, log):
     """feature_extractor into work/database.db (replaced); returns the
     step's measurements (run_measured)."""
     os.makedirs(work, exist_ok=True)
     database = os.path.join(work, "database.db")
-    if os.path.exists(database):
-        os.remove(database)
+    remove_database(database)
     image_list = os.path.join(work, "image_list.txt")
     with open(image_list, "w") as f:
         f.writelines(name + "\n" for name in images)
@@ -83,6 +91,7 @@ def match_and_map(dataset, extracted_database, work, matcher, settings, log):
     os.makedirs(work, exist_ok=True)
     database = os.path.join(work, "database.db")
     if os.path.abspath(database) != os.path.abspath(extracted_database):
+        remove_database(database)
         shutil.copyfile(extracted_database, database)
     sparse = os.path.join(work, "sparse")
     if os.path.exists(sparse):
