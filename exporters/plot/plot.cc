@@ -258,10 +258,51 @@ void DrawLegendSample(cv::Mat* image, const PlotSeries& s, cv::Point center) {
   }
 }
 
-// Top right inside the axes; entries that do not fit the axes are left out.
-void DrawLegend(cv::Mat* image, const cv::Rect& area,
+// How much of the data a legend box at `box` (image pixels) would hide:
+// markers and bars inside it, and line samples every few pixels.
+int CoveredData(const PlotFrame& frame, const std::vector<PlotSeries>& series,
+                const cv::Rect& box) {
+  const auto covers = [&](const Vec2& p) {
+    return p.allFinite() && p.x() >= box.x - 4 && p.x() <= box.br().x + 4 &&
+           p.y() >= box.y - 4 && p.y() <= box.br().y + 4;
+  };
+  int covered = 0;
+  for (const PlotSeries& s : series) {
+    const double half_width =
+        s.style == PlotSeries::Style::kBars ? 0.5 * BarWidth(s) : 0;
+    for (size_t i = 0; i < s.xy.size(); ++i) {
+      if (!s.xy[i].allFinite()) continue;
+      const Vec2 p = frame.ToPixel(s.xy[i]);
+      if (s.style == PlotSeries::Style::kBars) {
+        const Vec2 c0 = frame.ToPixel(Vec2(s.xy[i].x() - half_width, 0));
+        const Vec2 c1 =
+            frame.ToPixel(Vec2(s.xy[i].x() + half_width, s.xy[i].y()));
+        if (!c0.allFinite() || !c1.allFinite()) continue;
+        const Vec2 lo = c0.cwiseMin(c1), hi = c0.cwiseMax(c1);
+        covered += lo.x() <= box.br().x && hi.x() >= box.x &&
+                   lo.y() <= box.br().y && hi.y() >= box.y;
+        continue;
+      }
+      covered += covers(p);
+      if (s.style != PlotSeries::Style::kLine || i == 0 ||
+          !s.xy[i - 1].allFinite()) {
+        continue;
+      }
+      const Vec2 q = frame.ToPixel(s.xy[i - 1]);
+      if (!q.allFinite()) continue;
+      const int steps = std::min(200, static_cast<int>((p - q).norm() / 6));
+      for (int k = 1; k < steps; ++k) covered += covers(q + (p - q) * k / steps);
+    }
+  }
+  return covered;
+}
+
+// Inside the axes, in the corner that hides the least data (top right on a
+// tie); entries that do not fit the axes are left out.
+void DrawLegend(cv::Mat* image, const PlotFrame& frame,
                 const std::vector<PlotSeries>& series) {
-  constexpr int kRow = 20, kSample = 28, kPad = 8;
+  constexpr int kRow = 20, kSample = 28, kPad = 8, kMargin = 10;
+  const cv::Rect& area = frame.area();
   std::vector<const PlotSeries*> entries;
   int text_width = 0;
   for (const PlotSeries& s : series) {
@@ -277,8 +318,20 @@ void DrawLegend(cv::Mat* image, const cv::Rect& area,
   }
   if (entries.empty()) return;
   const int width = kPad + kSample + kPad + text_width + kPad;
-  const cv::Rect box(area.x + area.width - width - 10, area.y + 10, width,
-                     static_cast<int>(entries.size()) * kRow + 2 * kPad);
+  const int height = static_cast<int>(entries.size()) * kRow + 2 * kPad;
+  const int left = area.x + kMargin, right = area.br().x - width - kMargin;
+  const int top = area.y + kMargin, bottom = area.br().y - height - kMargin;
+  cv::Rect box(right, top, width, height);
+  int least = CoveredData(frame, series, box);
+  for (const cv::Point corner : {cv::Point(left, top), cv::Point(right, bottom),
+                                 cv::Point(left, bottom)}) {
+    const cv::Rect candidate(corner.x, corner.y, width, height);
+    const int covered = least == 0 ? 0 : CoveredData(frame, series, candidate);
+    if (covered < least) {
+      least = covered;
+      box = candidate;
+    }
+  }
   cv::rectangle(*image, box, kWhite, cv::FILLED);
   cv::rectangle(*image, box, kLegendBorder, 1);
   for (size_t i = 0; i < entries.size(); ++i) {
@@ -304,7 +357,7 @@ cv::Mat RenderPlot(const std::vector<PlotSeries>& series,
   for (const PlotSeries& s : series) DrawSeries(&plot, frame, s);
   cv::rectangle(image, area.tl(), area.br(), kBlack, 1);
   DrawTickLabels(&image, frame, x_ticks, y_ticks);
-  if (options.legend) DrawLegend(&image, area, series);
+  if (options.legend) DrawLegend(&image, frame, series);
   DrawText(&image, options.title, {options.width_px / 2, 14}, 0.5, 0, 0.7);
   DrawText(&image, options.x_label,
            {area.x + area.width / 2, area.y + area.height + 34}, 0.5, 0,

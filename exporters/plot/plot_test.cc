@@ -305,6 +305,47 @@ TEST(Plot, BadOptionsAreRejected) {
   EXPECT_THROW(RenderPlot({series}, PlotOptions()), Error);
 }
 
+// A rising curve with its last point in the top-right corner, like a
+// runtime-scaling plot: the legend moves to a corner without data, so every
+// marker stays visible.
+TEST(Plot, LegendAvoidsTheData) {
+  PlotSeries rising, flat;
+  rising.label = "exhaustive";
+  rising.color = kRed;
+  rising.marker_size_px = 9;
+  rising.xy = {{50, 300}, {100, 900}, {200, 3000}, {400, 11500}};
+  flat.label = "a longer legend label";
+  flat.color = kBlue;
+  flat.style = PlotSeries::Style::kLine;
+  flat.xy = {{50, 20}, {400, 140}};
+  PlotOptions options;
+  const PlotFrame frame({rising, flat}, options);
+  const cv::Mat image = RenderPlot({rising, flat}, options);
+  for (const Eigen::Vector2d& xy : rising.xy) {
+    int count = 0;
+    RedCentroid(image, frame.ToPixel(xy), 6, &count);
+    EXPECT_GT(count, 30) << "marker hidden at " << xy.transpose();
+  }
+  // The legend (its red sample marker) sits in the top-left corner.
+  const cv::Rect& area = frame.area();
+  const cv::Rect top_left(area.x, area.y, area.width / 2, area.height / 4);
+  EXPECT_GT(CountPixels(image(top_left), IsRed), 10);
+  // With no data in the way, it stays top right.
+  PlotSeries low = flat;
+  low.xy = {{0, 0}, {10, 0.1}};
+  PlotOptions fixed;
+  fixed.y_range = Eigen::Vector2d(0, 10);
+  const PlotFrame low_frame({low}, fixed);
+  const cv::Mat low_image = RenderPlot({low}, fixed);
+  const cv::Rect& low_area = low_frame.area();
+  const cv::Rect top_right(low_area.x + low_area.width / 2, low_area.y,
+                           low_area.width / 2, low_area.height / 4);
+  const auto is_blue = [](const cv::Vec3b& bgr) {
+    return bgr[0] > 150 && bgr[1] < 120 && bgr[2] < 120;
+  };
+  EXPECT_GT(CountPixels(low_image(top_right), is_blue), 10);
+}
+
 TEST(Plot, WritesPngAtTheRequestedSize) {
   const std::string dir = CreateTestDir();
   const std::string path = JoinPaths(dir, "plot.png");
