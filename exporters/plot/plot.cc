@@ -291,7 +291,8 @@ int CoveredData(const PlotFrame& frame, const std::vector<PlotSeries>& series,
       const Vec2 q = frame.ToPixel(s.xy[i - 1]);
       if (!q.allFinite()) continue;
       const int steps = std::min(200, static_cast<int>((p - q).norm() / 6));
-      for (int k = 1; k < steps; ++k) covered += covers(q + (p - q) * k / steps);
+      for (int k = 1; k < steps; ++k)
+        covered += covers(q + (p - q) * k / steps);
     }
   }
   return covered;
