@@ -139,11 +139,28 @@ ImageTimes ResolveImageTimes(const Reconstruction& rec,
     times.source = TimeSource::kDatabase;
     return times;
   }
+  std::vector<int64_t> sorted;
   for (const image_t id : images) {
     const std::optional<int64_t> t =
         TimestampFromImageName(rec.images.at(id).name);
     if (!t) return ImageTimes();  // kNone: one name without a time.
     times.timestamp_ns[id] = *t;
+    sorted.push_back(*t);
+  }
+  // Frame counters ("0001.png", "0002.png") are numbers too. Read as
+  // nanoseconds they would give a camera running at 1 GHz; a median frame
+  // interval under 1 us means the names are not times.
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<int64_t> intervals;
+  for (size_t k = 1; k < sorted.size(); ++k) {
+    intervals.push_back(sorted[k] - sorted[k - 1]);
+  }
+  if (!intervals.empty()) {
+    std::nth_element(intervals.begin(),
+                     intervals.begin() + intervals.size() / 2, intervals.end());
+    if (intervals[intervals.size() / 2] < kMinNameFrameIntervalNs) {
+      return ImageTimes();
+    }
   }
   times.source = TimeSource::kFileName;
   return times;
@@ -157,8 +174,10 @@ std::vector<TimedPose> ImageTrajectory(const Reconstruction& rec,
     DCSLAM_THROW(model_path
                  << ": no image times: image names such as '"
                  << rec.images.at(images.front()).name
-                 << "' are not <timestamp_ns>.<ext>; pass --database_path "
-                    "WORKSPACE/database.db for the dcslam_image_times");
+                 << "' are not <timestamp_ns>.<ext> (or are frame "
+                    "counters, less than 1 us apart as nanoseconds); pass "
+                    "--database_path WORKSPACE/database.db for the "
+                    "dcslam_image_times");
   }
   std::vector<std::pair<int64_t, image_t>> order;
   for (const image_t id : images) {

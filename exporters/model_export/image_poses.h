@@ -42,9 +42,13 @@ struct ImageTimes {
   std::map<image_t, int64_t> timestamp_ns;  // Empty for kNone.
 };
 
+// Name times whose median interval is below this are frame counters.
+constexpr int64_t kMinNameFrameIntervalNs = 1000;
+
 // Times of `images`: from the database's dcslam_image_times if
 // database_path is set (every image must have one, found by name), else
-// from numeric file names if every image has one, else kNone. Throws
+// from numeric file names if every image has one and they are not frame
+// counters (kMinNameFrameIntervalNs), else kNone. Throws
 // dcslam::Error naming the database or the image for missing times.
 ImageTimes ResolveImageTimes(const Reconstruction& rec,
                              const std::vector<image_t>& images,

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "colmap_ext/scene/database.h"
@@ -205,6 +206,38 @@ TEST(ResolveImageTimes, FileNamesDatabaseOrNone) {
   rec.images.at(2).name = "cam2/data/DOC_00002.png";
   EXPECT_EQ(ResolveImageTimes(rec, all, "").source, TimeSource::kNone);
   EXPECT_THROW(ResolveImageTimes(rec, all, db_path), Error);  // Name unknown.
+}
+
+// "0001.png" ... read as nanoseconds would be a 1 GHz camera: frame
+// counters give no times, so TUM export asks for the database. A video
+// imported without a creation time starts at "0.jpg", and its names are
+// real nanoseconds.
+TEST(ResolveImageTimes, FrameCountersAreNotTimes) {
+  Reconstruction rec = TestModel();
+  const std::vector<image_t> all = SelectImages(rec, "", true, "m");
+  int counter = 0;
+  for (const image_t id : all) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "cam2/data/%04d.png", ++counter);
+    rec.images.at(id).name = name;
+  }
+  EXPECT_EQ(ResolveImageTimes(rec, all, "").source, TimeSource::kNone);
+  try {
+    ImageTrajectory(rec, all, ResolveImageTimes(rec, all, ""), "m");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame counters"), std::string::npos)
+        << e.what();
+  }
+  counter = 0;
+  for (const image_t id : all) {
+    rec.images.at(id).name =
+        "cam2/data/" + std::to_string(33366666LL * counter++) + ".jpg";
+  }
+  const ImageTimes t = ResolveImageTimes(rec, all, "");
+  EXPECT_EQ(t.source, TimeSource::kFileName);
+  EXPECT_EQ(t.timestamp_ns.at(all.back()),
+            33366666LL * static_cast<int64_t>(all.size() - 1));
 }
 
 TEST(ImageTrajectory, SortedByTimeAndRoundTripsThroughTum) {
