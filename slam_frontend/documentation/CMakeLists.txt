@@ -16,3 +16,5 @@ dcslam_add_test(NAME documentation_doc_init_matching_test
                 SRCS doc_init_matching_test.cc DEPS dcslam_documentation)
 dcslam_add_test(NAME documentation_doc_tracker_test
                 SRCS doc_tracker_test.cc DEPS dcslam_documentation)
+dcslam_add_test(NAME documentation_stage_test
+                SRCS documentation_stage_test.cc DEPS dcslam_documentation)

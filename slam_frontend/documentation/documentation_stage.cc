@@ -1,11 +1,11 @@
 #include "slam_frontend/documentation/documentation_stage.h"
 
 #include <cmath>
-#include <cstdlib>
 
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
+#include "colmap_ext/util/string.h"
 #include "importers/dataset/dataset.h"
 #include "slam_frontend/localization/localization_output.h"
 #include "slam_frontend/localization/vocabulary_training.h"
@@ -44,9 +44,8 @@ void DocumentationStageOptions::Check() const {
 
 std::optional<double> ParseTimeOffsetSeconds(const std::string& text) {
   if (text.empty()) return std::nullopt;
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  DCSLAM_CHECK(end != text.c_str() && *end == '\0' && std::isfinite(value) &&
+  double value = 0.0;
+  DCSLAM_CHECK(ParseDouble(text, &value) && std::isfinite(value) &&
                    std::abs(value) < 3600,
                "--Documentation.time_offset_s must be a number of seconds, "
                "got '"
