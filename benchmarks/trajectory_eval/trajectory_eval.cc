@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "colmap_ext/geometry/geometry_json.h"
 #include "colmap_ext/util/check.h"
 #include "importers/dataset/dataset_files.h"
 
@@ -129,12 +130,8 @@ Json TrajectoryEvalResult::ToJson() const {
   j["num_associated"] = static_cast<uint64_t>(num_associated);
   Json align = Json::Object();
   align["scale"] = reference_from_estimate.scale;
-  const Eigen::Quaterniond& q = reference_from_estimate.rotation;
-  align["rotation_wxyz"] =
-      Json::ArrayOf(std::vector<double>{q.w(), q.x(), q.y(), q.z()});
-  const Eigen::Vector3d& t = reference_from_estimate.translation;
-  align["translation"] =
-      Json::ArrayOf(std::vector<double>{t.x(), t.y(), t.z()});
+  align["rotation_wxyz"] = QuaternionWxyzJson(reference_from_estimate.rotation);
+  align["translation"] = Vector3Json(reference_from_estimate.translation);
   j["reference_from_estimate"] = align;
   j["path_length_m"] = path_length_m;
   j["ate_translation_m"] = StatsToJson(ate_translation_m);

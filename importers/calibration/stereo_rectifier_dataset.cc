@@ -3,6 +3,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "colmap_ext/geometry/geometry_json.h"
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/file.h"
 #include "colmap_ext/util/logging.h"
@@ -188,9 +189,8 @@ Json RectifyStereoDataset(const std::string& raw_path,
     cam2.body_from_sensor = rect0_from_body * cam2.body_from_sensor;
     CopyCamera(raw, *raw.cam2, cam2, output_path, &progress);
     counts["cam2"] = static_cast<int64_t>(raw.cam2->images.size());
-    const Eigen::Vector3d& t = cam2.body_from_sensor.translation;
     report["cam2_body_from_sensor_translation"] =
-        Json::ArrayOf(std::vector<double>{t.x(), t.y(), t.z()});
+        Vector3Json(cam2.body_from_sensor.translation);
   }
   progress.Finish();
   CopyReferenceFiles(raw, rect.rect0_from_raw0.Inverse(), output_path);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "colmap_ext/geometry/alignment.h"
+#include "colmap_ext/geometry/geometry_json.h"
 #include "colmap_ext/util/check.h"
 
 namespace dcslam {
@@ -28,17 +29,12 @@ std::optional<Sim3d> Umeyama(const std::map<int, Eigen::Vector3d>& estimated,
   return reference_from_model;
 }
 
-Json VectorJson(const Eigen::Vector3d& v) {
-  return Json::ArrayOf(std::vector<double>{v.x(), v.y(), v.z()});
-}
-
 Json HelmertJson(const HelmertFit& fit) {
   Json j = Json::Object();
   const Sim3d& s = fit.reference_from_model;
   j["scale"] = s.scale;
-  j["rotation_wxyz"] = Json::ArrayOf(std::vector<double>{
-      s.rotation.w(), s.rotation.x(), s.rotation.y(), s.rotation.z()});
-  j["translation"] = VectorJson(s.translation);
+  j["rotation_wxyz"] = QuaternionWxyzJson(s.rotation);
+  j["translation"] = Vector3Json(s.translation);
   j["rms_m"] = fit.rms;
   j["max_m"] = fit.max;
   if (fit.leave_one_out_rms) j["leave_one_out_rms_m"] = *fit.leave_one_out_rms;
@@ -46,8 +42,8 @@ Json HelmertJson(const HelmertFit& fit) {
   for (const HelmertResidual& r : fit.residuals) {
     Json e = Json::Object();
     e["tag_id"] = r.tag_id;
-    e["residual_m"] = VectorJson(r.residual);
-    if (r.leave_one_out) e["leave_one_out_m"] = VectorJson(*r.leave_one_out);
+    e["residual_m"] = Vector3Json(r.residual);
+    if (r.leave_one_out) e["leave_one_out_m"] = Vector3Json(*r.leave_one_out);
     residuals.push_back(e);
   }
   j["residuals"] = residuals;

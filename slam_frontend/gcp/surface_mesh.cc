@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "colmap_ext/geometry/geometry_json.h"
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/math.h"
 
@@ -463,7 +464,7 @@ Json SurfaceMesh::Summary() const {
   j["num_filled_vertices"] = static_cast<int64_t>(num_filled_);
   j["num_triangles"] = static_cast<int64_t>(NumTriangles());
   const Eigen::Vector3d up = Up();
-  j["up"] = Json::ArrayOf(std::vector<double>{up.x(), up.y(), up.z()});
+  j["up"] = Vector3Json(up);
   return j;
 }
 

@@ -4,15 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "colmap_ext/geometry/geometry_json.h"
 #include "colmap_ext/util/check.h"
 #include "colmap_ext/util/math.h"
 
 namespace dcslam {
 namespace {
-
-Json VectorJson(const Eigen::Vector3d& v) {
-  return Json::ArrayOf(std::vector<double>{v.x(), v.y(), v.z()});
-}
 
 bool NearBorder(const AprilTagDetection& d, const Camera& camera,
                 double margin) {
@@ -236,14 +233,14 @@ Json TagEstimate::ToJson() const {
   j["num_inliers"] = num_inliers;
   j["usable"] = usable;
   if (views.empty()) return j;
-  j["center"] = VectorJson(center);
+  j["center"] = Vector3Json(center);
   j["source"] = source;
-  j["mesh_center"] = VectorJson(mesh_center);
+  j["mesh_center"] = Vector3Json(mesh_center);
   j["spread_rms_m"] = spread_rms;
   j["spread_max_m"] = spread_max;
   if (has_corners) j["side_length_m"] = side_length;
   if (triangulated) {
-    j["triangulated_center"] = VectorJson(triangulated_center);
+    j["triangulated_center"] = Vector3Json(triangulated_center);
     j["mesh_minus_triangulated_m"] = mesh_minus_triangulated;
   }
   return j;

@@ -2,6 +2,7 @@
 // input checks, JSON reports.
 #include <cmath>
 
+#include "colmap_ext/geometry/geometry_json.h"
 #include "colmap_ext/util/check.h"
 #include "slam_frontend/optimization/dual_bundle_adjuster.h"
 
@@ -127,13 +128,10 @@ Json DualResidualStats::ToJson() const {
 
 Json DualBundleResult::ToJson() const {
   Json j = Json::Object();
-  const Eigen::Quaterniond& q = cam0_from_cam2.rotation;
   j["cam0_from_cam2"] = Json::Object();
   j["cam0_from_cam2"]["qw_qx_qy_qz"] =
-      Json::ArrayOf(std::vector<double>{q.w(), q.x(), q.y(), q.z()});
-  j["cam0_from_cam2"]["t"] = Json::ArrayOf(std::vector<double>{
-      cam0_from_cam2.translation.x(), cam0_from_cam2.translation.y(),
-      cam0_from_cam2.translation.z()});
+      QuaternionWxyzJson(cam0_from_cam2.rotation);
+  j["cam0_from_cam2"]["t"] = Vector3Json(cam0_from_cam2.translation);
   j["time_offset_ns"] = time_offset_ns;
   j["time_offset_s"] = time_offset_s;
   j["before"] = before.ToJson();
