@@ -290,7 +290,8 @@ int CoveredData(const PlotFrame& frame, const std::vector<PlotSeries>& series,
       }
       const Vec2 q = frame.ToPixel(s.xy[i - 1]);
       if (!q.allFinite()) continue;
-      const int steps = std::min(200, static_cast<int>((p - q).norm() / 6));
+      // Clamped before the cast: far-off points give huge distances.
+      const int steps = static_cast<int>(std::min(200.0, (p - q).norm() / 6.0));
       for (int k = 1; k < steps; ++k)
         covered += covers(q + (p - q) * k / steps);
     }
@@ -326,8 +327,9 @@ void DrawLegend(cv::Mat* image, const PlotFrame& frame,
   int least = CoveredData(frame, series, box);
   for (const cv::Point corner : {cv::Point(left, top), cv::Point(right, bottom),
                                  cv::Point(left, bottom)}) {
+    if (least == 0) break;
     const cv::Rect candidate(corner.x, corner.y, width, height);
-    const int covered = least == 0 ? 0 : CoveredData(frame, series, candidate);
+    const int covered = CoveredData(frame, series, candidate);
     if (covered < least) {
       least = covered;
       box = candidate;

@@ -282,6 +282,9 @@ TEST(Plot, DegenerateInputsDoNotCrash) {
   options.x_range = Eigen::Vector2d(0, 1e-150);
   options.y_range = Eigen::Vector2d(-1, 1);
   EXPECT_EQ(RenderPlot({one, huge, bad}, options).size(), cv::Size(200, 150));
+  // With a legend, which weighs where the data would be hidden.
+  huge.label = "huge";
+  EXPECT_EQ(RenderPlot({one, huge, bad}, options).size(), cv::Size(200, 150));
 }
 
 TEST(Plot, BadOptionsAreRejected) {
