@@ -96,6 +96,24 @@ class Measuring(unittest.TestCase):
                                          log)
 
 
+class Databases(unittest.TestCase):
+    def test_a_rerun_removes_what_a_killed_colmap_left(self):
+        with tempfile.TemporaryDirectory() as d:
+            database = os.path.join(d, "database.db")
+            left = [database + suffix
+                    for suffix in ("", "-wal", "-shm", "-journal")]
+            for path in left:
+                with open(path, "w") as f:
+                    f.write("stale")
+            other = os.path.join(d, "other.db-wal")
+            with open(other, "w") as f:
+                f.write("keep")
+            colmap_runs.remove_database(database)
+            self.assertEqual([p for p in left if os.path.exists(p)], [])
+            self.assertTrue(os.path.exists(other))
+            colmap_runs.remove_database(database)  # nothing there: no error
+
+
 @unittest.skipUnless(os.path.isdir(os.path.join(SURVEY, "cam2")),
                      "no tiny survey (fixture tiny_survey)")
 class Cropping(unittest.TestCase):
