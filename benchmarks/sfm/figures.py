@@ -37,8 +37,9 @@ def registration_bars(dcslam, rows, surveys, methods, path):
         series.append({"label": LABELS[method], "style": "bars",
                        "color": COLORS[method], "xy": xy,
                        "bar_width": 0.9 * width})
+    # Up to 125%: headroom above the 100% bars for the legend.
     spec = {"title": "Documentation images registered (all models)",
-            "y_label": "registered (%)", "y_range": [0, 105],
+            "y_label": "registered (%)", "y_range": [0, 125],
             "x_range": [-0.6, len(surveys) - 0.4],
             "x_tick_labels": [[i, s] for i, s in enumerate(surveys)],
             "series": series}
