@@ -7,6 +7,7 @@
 
 #include "colmap_ext/scene/database.h"
 #include "colmap_ext/util/check.h"
+#include "colmap_ext/util/math.h"
 #include "colmap_ext/util/string.h"
 #include "colmap_ext/util/timestamp.h"
 
@@ -151,16 +152,13 @@ ImageTimes ResolveImageTimes(const Reconstruction& rec,
   // nanoseconds they would give a camera running at 1 GHz; a median frame
   // interval under 1 us means the names are not times.
   std::sort(sorted.begin(), sorted.end());
-  std::vector<int64_t> intervals;
+  std::vector<double> intervals;
   for (size_t k = 1; k < sorted.size(); ++k) {
-    intervals.push_back(sorted[k] - sorted[k - 1]);
+    intervals.push_back(static_cast<double>(sorted[k] - sorted[k - 1]));
   }
-  if (!intervals.empty()) {
-    std::nth_element(intervals.begin(),
-                     intervals.begin() + intervals.size() / 2, intervals.end());
-    if (intervals[intervals.size() / 2] < kMinNameFrameIntervalNs) {
-      return ImageTimes();
-    }
+  if (!intervals.empty() &&
+      Median(std::move(intervals)) < kMinNameFrameIntervalNs) {
+    return ImageTimes();
   }
   times.source = TimeSource::kFileName;
   return times;

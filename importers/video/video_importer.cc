@@ -5,9 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <memory>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 #include <vector>
 
 #include "colmap_ext/util/check.h"
